@@ -1,0 +1,50 @@
+"""One representation of a sampled measurement channel, shared by the twin's output and imported LMS data."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Channel:
+    """A uniformly sampled channel.
+
+    name: e.g. "head.ax"; point: measurement point id ("head", "spindle2", "cutting_arm");
+    direction: LMS-style "+X", "+Y", "+Z", "+RZ"; unit: "m/s^2", "rad/s^2", "(m/s^2)^2/Hz";
+    sample_rate in Hz; start_time in s (sim time or acquisition time); data in `unit`.
+    """
+
+    name: str
+    point: str
+    direction: str
+    unit: str
+    sample_rate: float
+    start_time: float
+    data: FloatArray = field(repr=False)
+
+    @property
+    def duration(self) -> float:
+        """Length of the record in s."""
+        return float(len(self.data)) / self.sample_rate
+
+    def times(self) -> FloatArray:
+        """Sample times in s."""
+        return self.start_time + np.arange(len(self.data), dtype=np.float64) / self.sample_rate
+
+
+# The twin's acceleration channels: name -> (point, direction, unit, index into the 9-DOF vector of eq 22).
+# q = [x1, y1, phi1, x2, y2, phi2, xh, yh, phih]; MODEL.md conventions: +x swing direction, +y up.
+ACCELERATION_CHANNELS: dict[str, tuple[str, str, str, int]] = {
+    "head.ax": ("head", "+X", "m/s^2", 6),
+    "head.ay": ("head", "+Y", "m/s^2", 7),
+    "spindle2.ax": ("spindle2", "+X", "m/s^2", 3),
+    "spindle2.ay": ("spindle2", "+Y", "m/s^2", 4),
+    "spindle1.ax": ("spindle1", "+X", "m/s^2", 0),
+    "spindle1.ay": ("spindle1", "+Y", "m/s^2", 1),
+    "head.alpha": ("head", "+RZ", "rad/s^2", 8),
+}
