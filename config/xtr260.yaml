@@ -1,0 +1,87 @@
+# XTR06/260 cutting-head rotor: every Table 1 value and every A- parameter of shared/spec/MODEL.md.
+# SI units unless stated. Tags: T1 = the paper's Table 1; E-*/A-* = MODEL.md errata / assumptions.
+# Overlays (config/fp6.yaml, config/fp10.yaml) set the working condition; --set KEY=VALUE overrides any key.
+
+rotor:
+  m1: 350.0              # kg, spindle mass 1 (rear) [T1]
+  m2: 469.0              # kg, spindle mass 2 (front) [T1]
+  mh: 1307.0             # kg, cutting-head mass [T1]
+  I1: 3.19               # kg*m^2, spindle inertia 1 [T1]
+  I2: 4.06               # kg*m^2, spindle inertia 2 [T1]
+  Ih: 93.53              # kg*m^2, cutting-head inertia [T1]
+  kb: 6.14e8             # N/m, spindle bending stiffness [T1]
+  kt: 2.39e7             # N*m/rad, spindle torsional stiffness [T1]
+  kgc: 3.52e8            # N*m/rad, spline mesh torsional stiffness [T1]
+  kh: 1.24e8             # N/m, cutting-head bending stiffness (printed as torsional) [E-T2, A-S1]
+  xi_spindle: 0.03       # -, spindle damping ratio, bending and torsion [T1, E-T4, A-D2]
+  xi_gc: 0.1             # -, spline mesh damping ratio [T1, A-D2]
+  xi_h: 0.03             # -, cutting-head bending damping ratio (spindle value reused) [A-D2]
+  xi_bearing: 0.02       # -, rolling-bearing damping ratio xi_c [T1, A-D1]
+  spline_teeth: 49       # -, spline teeth z [T1]
+  spline_module: 0.005   # m, spline module (not used by the dynamics) [E-T3, A-G7]
+  eps_gc: 0.1            # -, mesh-stiffness modulation k_gc(t) = k_gc[1 + eps cos(z(wt + phi2))] [A-S2]
+  eps_h: 0.0             # -, same modulation of k_h; 0.05 couples f_m into the lateral motion [A-S3]
+
+bearings:
+  kc_scale: 1.0          # -, multiplies both Hertz constants; 10 is the realistic-bearing option [A-B3]
+  b1:                    # rear bearing, acts on m1 [A-B2]
+    n_rollers: 24        # - [T1]
+    kc: 6.52e8           # N/m^1.5 [T1, E-T1]
+    clearance: 3.0e-5    # m [T1]
+    inner_radius: 0.124  # m, r: pitch 280 mm - roller 32 mm [A-B1]
+    outer_radius: 0.156  # m, R [A-B1]
+  b2:                    # front bearing, acts on m2 [A-B2]
+    n_rollers: 31        # - [T1]
+    kc: 8.34e8           # N/m^1.5 [T1, E-T1]
+    clearance: 2.0e-5    # m [T1]
+    inner_radius: 0.1365 # m [A-B1]
+    outer_radius: 0.1635 # m [A-B1]
+
+head:
+  layout: helical        # helical (A-G3) | uniform (360/19 deg pitch: constant lateral resultant, option)
+  lines: 19              # -, cut lines [A-G1]
+  helices: 2             # -, helices 180 deg apart, one pick per line each [T1, A-G1]
+  line_spacing: 0.05     # m, s [A-G2]
+  r_tip: 0.20            # m, pick-tip radius at the nose [A-G2]
+  r_max: 0.50            # m, pick-tip radius of the cylinder (head diameter 1.0 m) [A-G2]
+  nose_length: 0.45      # m, length of the elliptical nose [A-G2]
+  helix_pitch_deg: 25.0  # deg, angular pitch between consecutive picks of a helix [A-G3]
+  engaged_from_deg: -30.0  # deg, engaged arc start relative to +x [A-G5]; -90 is the half-circle option
+  engaged_to_deg: 90.0     # deg, engaged arc end [A-G5]
+
+drive:
+  speed_rpm: 55.0        # rev/min, cutting-head speed [section 4]
+  swing_m_per_min: 1.5   # m/min, swing speed v_b [section 4, E-T6]
+  slip: 0.02             # -, motor slip s of the linear torque-slip curve, c_m = Mbar/(s w) [A-T2]
+
+load:
+  P_cut: 2.6e5           # W, mean cutting power [A-L1]
+  k_Y: 0.8               # -, Ybar = k_Y * Zbar [A-L3]
+  V_Z: 0.5               # -, coefficient of variation of Z [A-L4]
+  V_Y: 0.5               # -, coefficient of variation of Y [A-L4]
+  R_ZY: 0.8              # -, corr(Z, Y) [A-L5]
+  alpha: auto            # 1/s, decay of the load autocorrelation; auto = w*rbar/(2 h_max) [A-L6]
+  C1: 1.4                # -, chip coefficients of eq 8 with h, s in cm [A-L7]
+  C2: 0.3                # cm [A-L7]
+  C3: 0.15               # - [A-L7]
+  dt: 2.5e-4             # s, load time step Delta t_L [A-N2]
+  rho_mode: ou           # ou: rho = exp(-alpha dt/2) [E-L2] | uniform: the literal reading, rho ~ U(0,1)
+  eta3_mode: ar1         # ar1: eta3 is AR(1) with rho^2 [A-L5] | white: the literal reading
+
+integrator:
+  method: newmark        # Newmark average acceleration + full Newton [A-N1]
+  dt: 2.5e-5             # s [A-N1]; must divide load.dt; 1.25e-4 is the fast, accuracy-checked option
+  tolerance: 1.0e-13     # m or rad, Newton stops when max|dq| < tolerance [A-N1]
+  max_iterations: 12     # -, Newton iterations before the step is declared diverged
+  output_every: 4        # steps between recorded samples (4 x 25 us = 10 kHz) [A-N7]
+  warmup: 0.5            # s simulated before the analysed record and discarded [A-N5]
+  max_displacement: 0.01 # m, a lateral displacement beyond this is non-physical: the run stops
+
+sensor:
+  sample_rate: 2048.0    # Hz, SCADAS-like acquisition rate
+  block_size: 128        # samples per AccelerationBlock
+  cutoff_ratio: 0.45     # -, anti-alias low-pass corner as a fraction of sample_rate (8th-order Butterworth)
+  noise_density: 1.0e-3  # (m/s^2)/sqrt(Hz), white sensor noise; 0 switches it off
+  sensitivity: 0.0102    # V/(m/s^2), nominal (100 mV/g), recorded in the channel table only
+  imu_rate: 50.0         # Hz, rate of the sensor_msgs/Imu dashboard mirrors
+  seed_offset: 1000      # -, the sensor noise generator is seeded with seed + seed_offset

@@ -1,0 +1,392 @@
+"""Configuration: load, validate, override and resolve. The only module that knows YAML.
+
+The schema is the frozen dataclasses below: each field's metadata holds its unit, allowed range or choices
+and MODEL.md tag. A run's configuration is `config/xtr260.yaml`, then a condition overlay
+(`config/fp6.yaml`, `config/fp10.yaml`), then `--set KEY=VALUE` overrides. Every value is checked: an
+unknown key, a wrong type or a value out of range raises ConfigError with one line naming the file, the key,
+the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import re
+import sys
+import types
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Union, get_args, get_origin, get_type_hints
+
+import yaml
+
+from roadheader_twin.errors import ConfigError
+
+BASE_FILE = "xtr260.yaml"
+CONDITIONS = ("fp6", "fp10")
+
+
+def spec(
+    unit: str = "-",
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    lo_open: bool = False,
+    choices: tuple[str, ...] = (),
+    tag: str = "",
+) -> Any:
+    """A schema field: unit, inclusive range [lo, hi] (lo exclusive if lo_open), choices and spec tag."""
+    return field(metadata={"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices, "tag": tag})
+
+
+@dataclass(frozen=True)
+class RotorConfig:
+    """Table 1 masses, inertias, stiffnesses and damping ratios (eqs 22-31)."""
+
+    m1: float = spec("kg", 0, lo_open=True, tag="T1")
+    m2: float = spec("kg", 0, lo_open=True, tag="T1")
+    mh: float = spec("kg", 0, lo_open=True, tag="T1")
+    I1: float = spec("kg*m^2", 0, lo_open=True, tag="T1")
+    I2: float = spec("kg*m^2", 0, lo_open=True, tag="T1")
+    Ih: float = spec("kg*m^2", 0, lo_open=True, tag="T1")
+    kb: float = spec("N/m", 0, lo_open=True, tag="T1")
+    kt: float = spec("N*m/rad", 0, lo_open=True, tag="T1")
+    kgc: float = spec("N*m/rad", 0, lo_open=True, tag="T1")
+    kh: float = spec("N/m", 0, lo_open=True, tag="E-T2")
+    xi_spindle: float = spec("-", 0, 1, tag="E-T4")
+    xi_gc: float = spec("-", 0, 1, tag="T1")
+    xi_h: float = spec("-", 0, 1, tag="A-D2")
+    xi_bearing: float = spec("-", 0, 1, tag="A-D1")
+    spline_teeth: int = spec("-", 1, 500, tag="T1")
+    spline_module: float = spec("m", 0, lo_open=True, tag="A-G7")
+    eps_gc: float = spec("-", 0, 0.9, tag="A-S2")
+    eps_h: float = spec("-", 0, 0.9, tag="A-S3")
+
+
+@dataclass(frozen=True)
+class BearingConfig:
+    """One rolling bearing, eqs 13-21."""
+
+    n_rollers: int = spec("-", 3, 200, tag="T1")
+    kc: float = spec("N/m^1.5", 0, lo_open=True, tag="E-T1")
+    clearance: float = spec("m", 0, 1e-3, tag="T1")
+    inner_radius: float = spec("m", 0, 2, lo_open=True, tag="A-B1")
+    outer_radius: float = spec("m", 0, 2, lo_open=True, tag="A-B1")
+
+
+@dataclass(frozen=True)
+class BearingsConfig:
+    """Both bearings: b1 on m1, b2 on m2 (A-B2)."""
+
+    kc_scale: float = spec("-", 0, 1e4, lo_open=True, tag="A-B3")
+    b1: BearingConfig = spec(tag="A-B2")
+    b2: BearingConfig = spec(tag="A-B2")
+
+
+@dataclass(frozen=True)
+class HeadConfig:
+    """Pick layout and engagement (A-G1 to A-G6)."""
+
+    layout: str = spec(choices=("helical", "uniform"), tag="A-G3")
+    lines: int = spec("-", 1, 200, tag="A-G1")
+    helices: int = spec("-", 1, 8, tag="A-G1")
+    line_spacing: float = spec("m", 0, 1, lo_open=True, tag="A-G2")
+    r_tip: float = spec("m", 0, 5, lo_open=True, tag="A-G2")
+    r_max: float = spec("m", 0, 5, lo_open=True, tag="A-G2")
+    nose_length: float = spec("m", 0, 5, lo_open=True, tag="A-G2")
+    helix_pitch_deg: float = spec("deg", -360, 360, tag="A-G3")
+    engaged_from_deg: float = spec("deg", -180, 180, tag="A-G5")
+    engaged_to_deg: float = spec("deg", -180, 180, tag="A-G5")
+
+
+@dataclass(frozen=True)
+class DriveConfig:
+    """Head speed, swing speed and the motor's torque-slip line (section 4, A-T2)."""
+
+    speed_rpm: float = spec("rev/min", 0, 1000, lo_open=True, tag="section 4")
+    swing_m_per_min: float = spec("m/min", 0, 100, lo_open=True, tag="E-T6")
+    slip: float = spec("-", 0, 1, lo_open=True, tag="A-T2")
+
+
+@dataclass(frozen=True)
+class LoadConfig:
+    """Random pick loads, eqs 1-8 (E-L*, A-L*)."""
+
+    P_cut: float = spec("W", 0, 1e8, lo_open=True, tag="A-L1")
+    k_Y: float = spec("-", 0, 10, tag="A-L3")
+    V_Z: float = spec("-", 0, 1, tag="A-L4")
+    V_Y: float = spec("-", 0, 1, tag="A-L4")
+    R_ZY: float = spec("-", -1, 1, tag="A-L5")
+    alpha: float | None = spec("1/s", 0, 1e6, lo_open=True, tag="A-L6")
+    C1: float = spec("-", 0, 100, tag="A-L7")
+    C2: float = spec("cm", 0, 100, tag="A-L7")
+    C3: float = spec("-", 0, 100, tag="A-L7")
+    dt: float = spec("s", 0, 0.1, lo_open=True, tag="A-N2")
+    rho_mode: str = spec(choices=("ou", "uniform"), tag="E-L2")
+    eta3_mode: str = spec(choices=("ar1", "white"), tag="A-L5")
+
+
+@dataclass(frozen=True)
+class IntegratorConfig:
+    """Newmark-beta with full Newton (A-N1) and the run's time frame (A-N5, A-N7)."""
+
+    method: str = spec(choices=("newmark",), tag="A-N1")
+    dt: float = spec("s", 0, 1e-2, lo_open=True, tag="A-N1")
+    tolerance: float = spec("m", 0, 1e-3, lo_open=True, tag="A-N1")
+    max_iterations: int = spec("-", 1, 100, tag="A-N1")
+    output_every: int = spec("-", 1, 10000, tag="A-N7")
+    warmup: float = spec("s", 0, 100, tag="A-N5")
+    max_displacement: float = spec("m", 0, 1, lo_open=True)
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Virtual accelerometers: a SCADAS-like acquisition of the rotor's accelerations."""
+
+    sample_rate: float = spec("Hz", 1, 1e5)
+    block_size: int = spec("-", 1, 1_000_000)
+    cutoff_ratio: float = spec("-", 0, 0.5, lo_open=True)
+    noise_density: float = spec("(m/s^2)/sqrt(Hz)", 0, 10)
+    sensitivity: float = spec("V/(m/s^2)", 0, 100, lo_open=True)
+    imu_rate: float = spec("Hz", 0, 1e4, lo_open=True)
+    seed_offset: int = spec("-", 0, 2**31)
+
+
+@dataclass(frozen=True)
+class TwinConfig:
+    """A fully resolved, validated configuration."""
+
+    condition: str = spec()
+    rotor: RotorConfig = spec()
+    bearings: BearingsConfig = spec()
+    head: HeadConfig = spec()
+    drive: DriveConfig = spec()
+    load: LoadConfig = spec()
+    integrator: IntegratorConfig = spec()
+    sensor: SensorConfig = spec()
+
+    def to_dict(self) -> dict[str, Any]:
+        """The configuration as plain data (alpha None is written as 'auto')."""
+        data = dataclasses.asdict(self)
+        if data["load"]["alpha"] is None:
+            data["load"]["alpha"] = "auto"
+        return data
+
+
+OPTIONAL_DEFAULTS: dict[str, Any] = {"condition": "custom"}
+
+
+def config_dir() -> Path:
+    """Where the shipped YAML files are: $ROADHEADER_TWIN_CONFIG_DIR, the source tree, or share/."""
+    env = os.environ.get("ROADHEADER_TWIN_CONFIG_DIR")
+    candidates = [Path(env)] if env else []
+    candidates.append(Path(__file__).resolve().parents[1] / "config")
+    prefixes = [sys.prefix, *os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)]
+    candidates += [Path(p) / "share" / "roadheader_twin" / "config" for p in prefixes if p]
+    for candidate in candidates:
+        if (candidate / BASE_FILE).is_file():
+            return candidate
+    raise ConfigError(f"{BASE_FILE}: not found in any of {', '.join(str(c) for c in candidates)}")
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that reads YAML 1.2 floats such as 6.14e8 (PyYAML's YAML 1.1 reads them as text)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
+    list("-+0123456789."),
+)
+
+
+def _yaml_load(text: str) -> Any:
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        data = _yaml_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}:{where} is not valid YAML") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping of sections, got {type(data).__name__}")
+    return data
+
+
+def _flatten(data: Mapping[str, Any], source: str, prefix: str = "") -> dict[str, tuple[Any, str]]:
+    flat: dict[str, tuple[Any, str]] = {}
+    for key, value in data.items():
+        dotted = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, source, dotted + "."))
+        else:
+            flat[dotted] = (value, source)
+    return flat
+
+
+def _schema(cls: type, prefix: str = "") -> dict[str, tuple[Any, dataclasses.Field[Any]]]:
+    """Dotted key -> (annotated type, dataclass field) for every leaf of the schema."""
+    leaves: dict[str, tuple[Any, dataclasses.Field[Any]]] = {}
+    hints = get_type_hints(cls)
+    for fld in dataclasses.fields(cls):
+        kind = hints[fld.name]
+        if dataclasses.is_dataclass(kind):
+            leaves.update(_schema(kind, f"{prefix}{fld.name}."))  # type: ignore[arg-type]
+        else:
+            leaves[f"{prefix}{fld.name}"] = (kind, fld)
+    return leaves
+
+
+SCHEMA = _schema(TwinConfig)
+SECTIONS = {key.rsplit(".", 1)[0] for key in SCHEMA if "." in key}
+
+
+def _describe_range(meta: Mapping[str, Any]) -> str:
+    if meta["choices"]:
+        return "one of " + ", ".join(meta["choices"])
+    lo, hi = meta["lo"], meta["hi"]
+    left = "(" if meta["lo_open"] else "["
+    lo_text = "-inf" if lo is None else f"{lo:g}"
+    hi_text = "inf" if hi is None else f"{hi:g}"
+    unit = "" if meta["unit"] == "-" else f" {meta['unit']}"
+    return f"{left}{lo_text}, {hi_text}]{unit}"
+
+
+def _check_value(key: str, value: Any, source: str) -> Any:
+    kind, fld = SCHEMA[key]
+    meta = fld.metadata
+    where = f"{source}: {key} = {value!r}"
+    optional = get_origin(kind) in (Union, types.UnionType) and type(None) in get_args(kind)
+    base = next(a for a in get_args(kind) if a is not type(None)) if optional else kind
+    if optional and (value is None or value == "auto"):
+        return None
+    if base is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where}: expected text, {_describe_range(meta)}")
+        if meta["choices"] and value not in meta["choices"]:
+            raise ConfigError(f"{where}: expected {_describe_range(meta)}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        auto = " or auto" if optional else ""
+        raise ConfigError(f"{where}: expected a number{auto} in {_describe_range(meta)}")
+    if base is int:
+        if isinstance(value, float) and not value.is_integer():
+            raise ConfigError(f"{where}: expected a whole number in {_describe_range(meta)}")
+        value = int(value)
+    else:
+        value = float(value)
+    lo, hi = meta["lo"], meta["hi"]
+    bad = not math.isfinite(value)
+    bad = bad or (lo is not None and (value <= lo if meta["lo_open"] else value < lo))
+    bad = bad or (hi is not None and value > hi)
+    if bad:
+        raise ConfigError(f"{where}: out of range, allowed {_describe_range(meta)}")
+    return value
+
+
+def _build(cls: type, values: Mapping[str, Any], prefix: str = "") -> Any:
+    hints = get_type_hints(cls)
+    kwargs = {}
+    for fld in dataclasses.fields(cls):
+        kind = hints[fld.name]
+        if dataclasses.is_dataclass(kind):
+            kwargs[fld.name] = _build(kind, values, f"{prefix}{fld.name}.")  # type: ignore[arg-type]
+        else:
+            kwargs[fld.name] = values[f"{prefix}{fld.name}"]
+    return cls(**kwargs)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """`KEY=VALUE` of --set; VALUE is read as YAML (0.4 -> float, fp6 -> text)."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"--set {text!r}: expected KEY=VALUE, e.g. load.V_Z=0.4")
+    try:
+        value = _yaml_load(raw) if raw.strip() else None
+    except yaml.YAMLError:
+        value = raw
+    return key.strip(), value
+
+
+def resolve_condition(condition: str) -> list[Path]:
+    """The files of a run: the base file, then the condition's overlay (a name or a YAML path)."""
+    directory = config_dir()
+    files = [directory / BASE_FILE]
+    if condition in CONDITIONS:
+        files.append(directory / f"{condition}.yaml")
+    elif condition.endswith((".yaml", ".yml")):
+        files.append(Path(condition))
+    elif condition not in ("", "base"):
+        raise ConfigError(f"--condition {condition!r}: expected one of {', '.join(CONDITIONS)} or a YAML file")
+    return files
+
+
+def load_config(
+    condition: str = "fp6",
+    overrides: Iterable[str] = (),
+    files: Iterable[Path] | None = None,
+) -> TwinConfig:
+    """Resolve a run's configuration: base file, condition overlay, then `--set` overrides, validated."""
+    layers: list[dict[str, tuple[Any, str]]] = []
+    for path in files if files is not None else resolve_condition(condition):
+        layers.append(_flatten(_read_yaml(path), str(path)))
+    override_layer: dict[str, tuple[Any, str]] = {}
+    for text in overrides:
+        key, value = parse_override(text)
+        override_layer[key] = (value, f"--set {text}")
+    layers.append(override_layer)
+
+    merged: dict[str, tuple[Any, str]] = {}
+    for layer in layers:
+        for key, (value, source) in layer.items():
+            if key not in SCHEMA:
+                section = key.rsplit(".", 1)[0] if "." in key else ""
+                if key in SECTIONS:
+                    raise ConfigError(f"{source}: {key} is a section, not a value")
+                hint = [k for k in SCHEMA if k.startswith(section + ".")] if section in SECTIONS else []
+                known = ", ".join(k.rsplit(".", 1)[1] for k in hint) if hint else ", ".join(sorted(SECTIONS))
+                raise ConfigError(f"{source}: unknown key {key!r} (known here: {known})")
+            merged[key] = (value, source)
+    values: dict[str, Any] = {}
+    for key in SCHEMA:
+        if key not in merged:
+            if key in OPTIONAL_DEFAULTS:
+                values[key] = OPTIONAL_DEFAULTS[key]
+                continue
+            raise ConfigError(f"configuration: required key {key} is missing (set it in {BASE_FILE})")
+        values[key] = _check_value(key, *merged[key])
+    config: TwinConfig = _build(TwinConfig, values)
+    check_consistency(config)
+    return config
+
+
+def check_consistency(config: TwinConfig) -> None:
+    """Relations between values that a range cannot express."""
+    load, integ, head = config.load, config.integrator, config.head
+    ratio = load.dt / integ.dt
+    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise ConfigError(
+            f"integrator.dt = {integ.dt:g} s must divide load.dt = {load.dt:g} s a whole number of times"
+        )
+    if head.engaged_to_deg <= head.engaged_from_deg:
+        raise ConfigError(
+            f"head.engaged_to_deg = {head.engaged_to_deg:g} must exceed head.engaged_from_deg = "
+            f"{head.engaged_from_deg:g}"
+        )
+    if head.r_tip > head.r_max:
+        raise ConfigError(f"head.r_tip = {head.r_tip:g} m must not exceed head.r_max = {head.r_max:g} m")
+    for name in ("b1", "b2"):
+        bearing: BearingConfig = getattr(config.bearings, name)
+        if bearing.inner_radius >= bearing.outer_radius:
+            raise ConfigError(f"bearings.{name}.inner_radius must be smaller than bearings.{name}.outer_radius")

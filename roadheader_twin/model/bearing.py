@@ -1,0 +1,108 @@
+"""Rolling-bearing support forces, eqs 13-21 with E-M1, E-M2, E-M7 (A-B1, A-B3).
+
+Roller i of a bearing is at alpha_i = ratio (w t + phi_j) + 2 pi (i - 1)/N_b, ratio = r/(R + r) (eqs 15-16,
+E-M2, A-N3). Its contact deflection is delta_i = x cos alpha_i + y sin alpha_i - gamma_0 (eq 17) and its
+Hertz force k_c delta_i^(3/2) acts only while delta_i > 0 (eq 18). The support force is the vector sum
+(eqs 19-20 with the projection inside the sum, E-M1); its exact tangent has x-y cross terms (E-M7).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from roadheader_twin.config import BearingConfig
+from roadheader_twin.model.jit import jit
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """One bearing: Hertz constant kc in N/m^1.5, clearance in m, cage ratio r/(R + r) and roller offsets."""
+
+    kc: float
+    clearance: float
+    cage_ratio: float
+    offset_cos: FloatArray = field(repr=False)
+    offset_sin: FloatArray = field(repr=False)
+
+    @property
+    def n_rollers(self) -> int:
+        """N_b."""
+        return int(self.offset_cos.shape[0])
+
+    def varying_compliance_hz(self, f_r: float) -> float:
+        """Roller pass frequency N_b * ratio * f_r in Hz (A-B1)."""
+        return self.n_rollers * self.cage_ratio * f_r
+
+
+def make_bearing(cfg: BearingConfig, kc_scale: float) -> Bearing:
+    """A Bearing from its configuration; kc_scale multiplies the Hertz constant (A-B3 option)."""
+    offsets = 2.0 * math.pi * np.arange(cfg.n_rollers) / cfg.n_rollers  # eq 16
+    return Bearing(
+        kc=cfg.kc * kc_scale,
+        clearance=cfg.clearance,
+        cage_ratio=cfg.inner_radius / (cfg.outer_radius + cfg.inner_radius),  # eq 15, E-M2
+        offset_cos=np.cos(offsets),
+        offset_sin=np.sin(offsets),
+    )
+
+
+@jit
+def roller_directions(
+    cage_angle: float, offset_cos: FloatArray, offset_sin: FloatArray, cos_out: FloatArray, sin_out: FloatArray
+) -> None:
+    """cos and sin of every roller angle alpha_i = cage_angle + 2 pi (i - 1)/N_b (eq 16)."""
+    ca = math.cos(cage_angle)
+    sa = math.sin(cage_angle)
+    for i in range(offset_cos.shape[0]):
+        cos_out[i] = ca * offset_cos[i] - sa * offset_sin[i]
+        sin_out[i] = sa * offset_cos[i] + ca * offset_sin[i]
+
+
+@jit
+def hertz_force(
+    x: float, y: float, cos_a: FloatArray, sin_a: FloatArray, kc: float, clearance: float, out: FloatArray
+) -> None:
+    """Support force and its tangent at centre displacement (x, y) in m: out = [Fx, Fy, kxx, kxy, kyy].
+
+    cos_a, sin_a: roller directions (roller_directions). Forces in N, restoring (they enter the equations
+    of motion on the left-hand side); stiffness in N/m.
+    """
+    fx = 0.0
+    fy = 0.0
+    kxx = 0.0
+    kxy = 0.0
+    kyy = 0.0
+    for i in range(cos_a.shape[0]):
+        c = cos_a[i]
+        s = sin_a[i]
+        delta = x * c + y * s - clearance  # eq 17
+        if delta > 0.0:  # Heaviside of eq 18
+            root = math.sqrt(delta)
+            force = kc * delta * root
+            fx += force * c
+            fy += force * s
+            tangent = 1.5 * kc * root
+            kxx += tangent * c * c
+            kxy += tangent * c * s
+            kyy += tangent * s * s
+    out[0] = fx
+    out[1] = fy
+    out[2] = kxx
+    out[3] = kxy
+    out[4] = kyy
+
+
+def bearing_force(bearing: Bearing, x: float, y: float, cage_angle: float) -> FloatArray:
+    """[Fx, Fy, kxx, kxy, kyy] of a bearing at (x, y) and cage angle (rad)."""
+    cos_a = np.empty(bearing.n_rollers)
+    sin_a = np.empty(bearing.n_rollers)
+    roller_directions(cage_angle, bearing.offset_cos, bearing.offset_sin, cos_a, sin_a)
+    out = np.empty(5)
+    hertz_force(x, y, cos_a, sin_a, bearing.kc, bearing.clearance, out)
+    return out

@@ -1,0 +1,15 @@
+"""numba's njit with cache=True, typed for mypy. NUMBA_DISABLE_JIT=1 runs the same code as plain Python."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import numba
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def jit(function: F) -> F:
+    """Compile `function` in nopython mode, cached on disk next to the module."""
+    return cast(F, numba.njit(cache=True, fastmath=False)(function))

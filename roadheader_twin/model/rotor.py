@@ -1,0 +1,142 @@
+"""The 9-DOF lateral-torsional rotor, eqs 22-31 with E-M3 to E-M9, A-T1, A-T2, A-S1 to A-S3, A-D1, A-D2.
+
+q = [x1, y1, phi1, x2, y2, phi2, xh, yh, phih] (eq 22, E-M9). In matrix form
+    M q'' + C q' + K(t) q + F_b(q, t) = F(t)
+where K(t) holds k_b, k_t, k_h and the mesh stiffness k_gc(t) = k_gc [1 + eps_gc cos(z (w t + phi2))] (A-S2)
+(k_h optionally modulated the same way, A-S3), F_b the Hertz bearing forces on m1 and m2 (E-M7, A-B2), and
+F = [0, 0, Mbar, 0, 0, 0, Rb, Ra, -M] with the motor torque T1 = Mbar - c_m phi1' (A-T2; c_m sits in C) and
+the load torque entering as -M (E-M8).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from roadheader_twin.config import TwinConfig
+from roadheader_twin.model.bearing import Bearing, make_bearing
+from roadheader_twin.model.equilibrium import LATERAL, cage_averaged_tangent
+from roadheader_twin.model.loads import LoadModel, head_loads, load_model
+
+FloatArray = npt.NDArray[np.float64]
+
+# DOF indices of eq 22.
+X1, Y1, PHI1, X2, Y2, PHI2, XH, YH, PHIH = range(9)
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """Everything the integrator needs, in SI units."""
+
+    mass: FloatArray = field(repr=False)  # (9,) kg or kg*m^2 (diagonal of M)
+    stiffness: FloatArray = field(repr=False)  # (9, 9) K with the mean k_gc and k_h
+    damping: FloatArray = field(repr=False)  # (9, 9) C, motor slope c_m included (A-T2)
+    bearings: tuple[Bearing, Bearing]
+    kgc: float  # N*m/rad, mean mesh stiffness
+    eps_gc: float  # A-S2
+    kh: float  # N/m
+    eps_h: float  # A-S3
+    teeth: int  # z
+    motor_damping: float  # c_m in N*m*s/rad (A-T2)
+    bearing_damping: tuple[float, float]  # c1, c2 in N*s/m (A-D1)
+    connection_damping: dict[str, float]  # c_b, c_t, c_gc, c_h (A-D2)
+    loads: LoadModel
+
+    @property
+    def omega(self) -> float:
+        """Head speed in rad/s."""
+        return self.loads.kin.omega
+
+    @property
+    def mean_torque(self) -> float:
+        """Mbar = P_cut / w in N*m (A-L1)."""
+        return self.loads.mean_torque
+
+
+def stiffness_matrix(kb: float, kt: float, kgc: float, kh: float) -> FloatArray:
+    """K of eqs 23-31 without the bearings (E-M7: they are the nonlinear F_b)."""
+    k = np.zeros((9, 9))
+    for a, b, value in (
+        (X1, X2, kb), (Y1, Y2, kb), (X2, XH, kh), (Y2, YH, kh), (PHI1, PHI2, kt), (PHI2, PHIH, kgc),
+    ):
+        k[a, a] += value
+        k[b, b] += value
+        k[a, b] -= value
+        k[b, a] -= value
+    return k
+
+
+def damping_matrix(c1: float, c2: float, conn: dict[str, float], c_m: float) -> FloatArray:
+    """C of eqs 23-31 (E-M4, E-M5) with the bearing dampers c1, c2 and the motor slope c_m on phi1."""
+    c = stiffness_matrix(conn["c_b"], conn["c_t"], conn["c_gc"], conn["c_h"])
+    c[X1, X1] += c1
+    c[Y1, Y1] += c1
+    c[X2, X2] += c2
+    c[Y2, Y2] += c2
+    c[PHI1, PHI1] += c_m
+    return c
+
+
+def connection_damping(config: TwinConfig) -> dict[str, float]:
+    """c = 2 xi sqrt(k mu) with the two-body reduced mass or inertia of each connection (A-D2)."""
+    r = config.rotor
+
+    def reduced(a: float, b: float) -> float:
+        return a * b / (a + b)
+
+    return {
+        "c_b": 2.0 * r.xi_spindle * math.sqrt(r.kb * reduced(r.m1, r.m2)),
+        "c_t": 2.0 * r.xi_spindle * math.sqrt(r.kt * reduced(r.I1, r.I2)),
+        "c_gc": 2.0 * r.xi_gc * math.sqrt(r.kgc * reduced(r.I2, r.Ih)),
+        "c_h": 2.0 * r.xi_h * math.sqrt(r.kh * reduced(r.m2, r.mh)),
+    }
+
+
+def mean_head_load(model: LoadModel, samples: int = 7200) -> tuple[float, float, float]:
+    """Revolution-averaged Ra, Rb (N) and M (N*m) with unit random factors (the mean load)."""
+    theta = np.linspace(0.0, 2.0 * math.pi, samples, endpoint=False)
+    ones = np.ones((samples, model.layout.n_picks))
+    ra, rb, _, m, _ = head_loads(model, theta, ones, ones)
+    return float(ra.mean()), float(rb.mean()), float(m.mean())
+
+
+def lateral_load_vector(ra: float, rb: float) -> FloatArray:
+    """The head load on the lateral DOFs [x1, y1, x2, y2, xh, yh]: Rb along x_h, Ra along y_h."""
+    return np.array([0.0, 0.0, 0.0, 0.0, rb, ra])
+
+
+def build_rotor(config: TwinConfig) -> Rotor:
+    """Assemble M, C, K and the bearings; c1, c2 from the cage-averaged tangent at the mean load (A-D1)."""
+    r = config.rotor
+    model = load_model(config)
+    mass = np.array([r.m1, r.m1, r.I1, r.m2, r.m2, r.I2, r.mh, r.mh, r.Ih])
+    stiffness = stiffness_matrix(r.kb, r.kt, r.kgc, r.kh)
+    scale = config.bearings.kc_scale
+    bearings = (make_bearing(config.bearings.b1, scale), make_bearing(config.bearings.b2, scale))
+    ra, rb, _ = mean_head_load(model)
+    k_lat = stiffness[np.ix_(LATERAL, LATERAL)]
+    _, tangent = cage_averaged_tangent(k_lat, bearings, lateral_load_vector(ra, rb))
+    k1 = 0.5 * (tangent[0, 0] + tangent[1, 1])
+    k2 = 0.5 * (tangent[2, 2] + tangent[3, 3])
+    c1 = 2.0 * r.xi_bearing * math.sqrt(k1 * r.m1)
+    c2 = 2.0 * r.xi_bearing * math.sqrt(k2 * r.m2)
+    conn = connection_damping(config)
+    c_m = model.mean_torque / (config.drive.slip * model.kin.omega)  # A-T2
+    return Rotor(
+        mass=mass,
+        stiffness=stiffness,
+        damping=damping_matrix(c1, c2, conn, c_m),
+        bearings=bearings,
+        kgc=r.kgc,
+        eps_gc=r.eps_gc,
+        kh=r.kh,
+        eps_h=r.eps_h,
+        teeth=r.spline_teeth,
+        motor_damping=c_m,
+        bearing_damping=(c1, c2),
+        connection_damping=conn,
+        loads=model,
+    )
