@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import signal
 from collections import Counter
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from contextlib import suppress
 from functools import partial
 from pathlib import Path
@@ -284,14 +284,6 @@ class BagWriter:
             self._busy = False
         if self._deferred_signal is not None:
             self._close_for_signal(self._deferred_signal)
-
-    def write_many(self, items: Iterator[tuple[str, int, Fields | object]]) -> int:
-        """Write (topic, t_ns, msg) items; returns how many were written."""
-        n = 0
-        for topic, t_ns, msg in items:
-            self.write(topic, t_ns, msg)
-            n += 1
-        return n
 
     def flush(self) -> None:
         """Close the pending chunk and hand it to the OS, so a SIGKILL after this loses nothing written."""
