@@ -63,14 +63,13 @@ def read_csv_channels(path: Path | str, *, default_unit: str | None = None) -> M
         raise fail(p, "needs a time column and at least one channel column")
     if header[0][0].lower() not in _TIME_NAMES:
         raise fail(p, f"first column must be time, found {header[0][0]!r}")
+    ragged = next((i for i, r in enumerate(rows[1:], start=2) if len(r) != len(header)), None)
+    if ragged is not None:
+        raise fail(p, f"data line {ragged} does not have the header's {len(header)} columns")
     try:
         table = np.array([[float(c) for c in r] for r in rows[1:]], dtype=np.float64)
     except ValueError as exc:
         raise fail(p, f"non-numeric cell ({exc})") from exc
-    except Exception as exc:  # ragged rows make numpy raise on the inhomogeneous shape
-        raise fail(p, f"rows have differing column counts ({exc})") from exc
-    if table.ndim != 2 or table.shape[1] != len(header):
-        raise fail(p, f"rows do not all have {len(header)} columns")
     time_unit, time_scale = normalise_unit(header[0][1] or "s", p)
     if time_unit != "s":
         raise fail(p, f"time column unit {header[0][1]!r} is not a time")

@@ -153,6 +153,8 @@ def read_uff(path: Path | str) -> Measurement:
     p = Path(path)
     if not p.is_file():
         raise fail(p, "file not found")
+    if not p.read_bytes()[-160:].rstrip().endswith(b"    -1"):  # ASCII and 58b both close with it
+        raise fail(p, "truncated or not UFF: the file does not end with a -1 dataset delimiter")
     try:
         uff = pyuff.UFF(str(p))
         n_sets = uff.get_n_sets()
