@@ -56,11 +56,14 @@ flock 9 || die "cannot lock $REPO/.build/$PKG.lock"
 if (( UNINSTALL )); then
   [[ -f "$BUILD/install_manifest.txt" ]] || die "nothing to uninstall: no $BUILD/install_manifest.txt"
   n=0
-  while IFS= read -r f; do
+  while IFS= read -r f || [[ -n "$f" ]]; do
     if [[ -e "$f" || -L "$f" ]]; then rm -f -- "$f"; n=$((n + 1)); fi
   done < "$BUILD/install_manifest.txt"
   rm -f "$STAMP"
   rm -rf "$VENV/lib/python3."*/site-packages/"$PKG" "$VENV/lib/python3."*/site-packages/"$PKG"-*.egg-info
+  for d in "$VENV/share/$PKG" "$VENV/include/$PKG"; do
+    if [[ -d "$d" ]]; then find "$d" -depth -type d -empty -delete; fi
+  done
   echo "$PROG: removed $n installed files of $PKG from $VENV"
   exit 0
 fi
