@@ -1,0 +1,100 @@
+"""Damaged bags: every fault is one BagError whose text is a single line naming the file."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+import synthetic_blocks as sb
+
+from roadheader_twin.errors import BagError, TwinError
+from roadheader_twin.io.bag_blocks import write_blocks_bag
+from roadheader_twin.io.bag_reader import bag_info, read_bag, read_sensor_blocks
+from roadheader_twin.io.bag_repair import repair_bag
+
+
+@pytest.fixture(scope="module")
+def good(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("good") / "bag"
+    write_blocks_bag(out, *sb.run_blocks(0.5, seed=2), chunk_size=128 * 1024)
+    return out
+
+
+def _copy(good: Path, tmp_path: Path) -> tuple[Path, Path]:
+    bag = tmp_path / "bag"
+    shutil.copytree(good, bag)
+    return bag, next(bag.glob("*.mcap"))
+
+
+def _garbage_middle(mcap: Path) -> None:
+    data = bytearray(mcap.read_bytes())
+    mid = len(data) // 2
+    data[mid : mid + 64] = np.random.default_rng(0).bytes(64)
+    mcap.write_bytes(bytes(data))
+
+
+def _cut(mcap: Path, fraction: float) -> None:
+    size = mcap.stat().st_size
+    with mcap.open("r+b") as f:
+        f.truncate(int(size * fraction))
+
+
+def _one_line_error(bag: Path, expect: str) -> BagError:
+    with pytest.raises(BagError) as info:
+        bag_info(bag)
+        for _ in read_bag(bag):
+            pass
+    err = info.value
+    text = str(err)
+    assert "\n" not in text and expect in text, text
+    assert isinstance(err, TwinError) and err.exit_code == 2
+    return err
+
+
+DAMAGES: dict[str, tuple[Callable[[Path, Path], None], str]] = {
+    "garbage_in_middle": (lambda bag, mcap: _garbage_middle(mcap), ".mcap"),
+    "cut_at_30pct": (lambda bag, mcap: _cut(mcap, 0.3), ".mcap"),
+    "cut_at_99pct": (lambda bag, mcap: _cut(mcap, 0.99), ".mcap"),
+    "cut_to_8_bytes": (lambda bag, mcap: _cut(mcap, 8 / mcap.stat().st_size), ".mcap"),
+    "empty_file": (lambda bag, mcap: _cut(mcap, 0.0), ".mcap"),
+    "missing_metadata": (lambda bag, mcap: (bag / "metadata.yaml").unlink(), "metadata.yaml"),
+    "garbage_metadata": (lambda bag, mcap: (bag / "metadata.yaml").write_text("{{: nope"), "metadata.yaml"),
+    "missing_mcap": (lambda bag, mcap: mcap.unlink(), ".mcap"),
+    "not_mcap": (lambda bag, mcap: mcap.write_bytes(os.urandom(4096)), ".mcap"),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(DAMAGES))
+def test_damaged_bag_is_one_line_bag_error(damage: str, good: Path, tmp_path: Path) -> None:
+    bag, mcap = _copy(good, tmp_path)
+    apply, name_part = DAMAGES[damage]
+    apply(bag, mcap)
+    err = _one_line_error(bag, name_part)
+    assert str(bag) in str(err)
+
+
+def test_missing_directory(tmp_path: Path) -> None:
+    _one_line_error(tmp_path / "nope", "nope")
+    with pytest.raises(BagError, match="not a bag directory"):
+        repair_bag(tmp_path / "nope")
+
+
+@pytest.mark.parametrize("damage", ["garbage_in_middle", "cut_at_30pct", "cut_at_99pct", "missing_metadata"])
+def test_repair_recovers_the_intact_chunks(damage: str, good: Path, tmp_path: Path) -> None:
+    bag, mcap = _copy(good, tmp_path)
+    total = bag_info(good).message_count
+    DAMAGES[damage][0](bag, mcap)
+    report = repair_bag(bag)
+    info = bag_info(bag)  # reads cleanly now
+    assert info.message_count == report.messages == sum(1 for _ in read_bag(bag))
+    assert 0 < info.message_count <= total
+    if damage == "missing_metadata":
+        assert info.message_count == total and report.files[0].complete
+    else:
+        assert report.files[0].rewritten and report.files[0].problem
+    block = read_sensor_blocks(bag)  # the surviving prefix is contiguous
+    assert block.first_index == 0
