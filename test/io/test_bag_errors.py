@@ -55,7 +55,7 @@ def _one_line_error(bag: Path, expect: str) -> BagError:
     return err
 
 
-DAMAGES: dict[str, tuple[Callable[[Path, Path], None], str]] = {
+DAMAGES: dict[str, tuple[Callable[[Path, Path], object], str]] = {
     "garbage_in_middle": (lambda bag, mcap: _garbage_middle(mcap), ".mcap"),
     "cut_at_30pct": (lambda bag, mcap: _cut(mcap, 0.3), ".mcap"),
     "cut_at_99pct": (lambda bag, mcap: _cut(mcap, 0.99), ".mcap"),

@@ -11,6 +11,7 @@ import pytest
 import synthetic_blocks as sb
 
 from roadheader_twin import topics
+from roadheader_twin.blocks import SensorBlock
 from roadheader_twin.io import messages as m
 from roadheader_twin.io.typestore import twin_typestore
 
@@ -109,8 +110,7 @@ def test_mirror_decimation_independent_of_block_cut() -> None:
     rng = np.random.default_rng(6)
     whole = sb.sensor_block(0, 300, rng)
     parts = [
-        sb.SensorBlock(a, whole.sample_rate, whole.channels, whole.data[:, a:b])
-        for a, b in ((0, 77), (77, 300))
+        SensorBlock(a, whole.sample_rate, whole.channels, whole.data[:, a:b]) for a, b in ((0, 77), (77, 300))
     ]
     times = [(p, t) for p, t, _ in m.imu_fields(whole, 50.0)]
     assert times == [(p, t) for part in parts for p, t, _ in m.imu_fields(part, 50.0)]
