@@ -53,12 +53,12 @@ def test_round_trip_pyuff_and_importer_agree(tmp_path: Path, binary: bool) -> No
         assert got.sample_rate == orig.sample_rate and got.start_time == orig.start_time
         assert d["rsp_dir"] == {"+X": 1, "+Y": 2, "+RZ": 6}[orig.direction]
         assert d["abscissa_spec_data_type"] == 17 and d["ordinate_spec_data_type"] == 12
-    for orig, d, got in zip(chans, raw[3:], mine.spectra, strict=True):
+    for orig, d, spec in zip(chans, raw[3:], mine.spectra, strict=True):
         ref = welch_psd(orig, resolution_hz=1.0)
         rel = 0.0 if binary else ASCII_REL
-        np.testing.assert_allclose(got.values, ref.values, rtol=rel, atol=rel * ref.values.max())
-        assert np.array_equal(got.values, np.asarray(d["data"], dtype=np.float64))
-        assert got.unit == f"({orig.unit})^2/Hz" and got.resolution == pytest.approx(1.0)
+        np.testing.assert_allclose(spec.values, ref.values, rtol=rel, atol=rel * ref.values.max())
+        assert np.array_equal(spec.values, np.asarray(d["data"], dtype=np.float64))
+        assert spec.unit == f"({orig.unit})^2/Hz" and spec.resolution == pytest.approx(1.0)
         assert (d["rsp_node"], d["rsp_dir"]) == (d["ref_node"], d["ref_dir"])  # auto spectrum: ref = rsp
         assert d["abscissa_spec_data_type"] == 18 and d["abscissa_inc"] == 1.0
 
