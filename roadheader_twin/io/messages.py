@@ -21,7 +21,7 @@ so the mirror samples do not depend on how the run was cut into blocks.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from dataclasses import fields as dc_fields
 from typing import Any
 
@@ -51,6 +51,9 @@ DTYPES: dict[str, type[np.generic]] = {
     "float32": np.float32,
     "float64": np.float64,
 }
+
+# ChannelInfo.msg has exactly SensorChannelInfo's fields (name, point, direction, unit, sensitivity, ...).
+_CHANNEL_FIELDS = tuple(f.name for f in dc_fields(SensorChannelInfo))
 
 NO_DATA_COVARIANCE = np.array([-1.0, 0, 0, 0, 0, 0, 0, 0, 0])  # REP 145: element 0 = -1 -> field not provided
 
@@ -126,7 +129,7 @@ def acceleration_block_fields(block: SensorBlock, frame_id: str = ROTOR_FRAME) -
         "header": header_fields(block_time_ns(block), frame_id),
         "sample_rate": float(block.sample_rate),
         "first_sample_index": int(block.first_index),
-        "channels": [asdict(c) for c in block.channels],  # ChannelInfo has SensorChannelInfo's fields
+        "channels": [{k: getattr(c, k) for k in _CHANNEL_FIELDS} for c in block.channels],
         "samples_per_channel": len(block),
         "data": _flat(block.data, np.float64),
     }
@@ -246,8 +249,7 @@ def state_block_from_msg(msg: Any) -> StateBlock:
 
 def sensor_block_from_msg(msg: Any) -> SensorBlock:
     """AccelerationBlock -> SensorBlock."""
-    names = [f.name for f in dc_fields(SensorChannelInfo)]
-    channels = tuple(SensorChannelInfo(**{k: getattr(c, k) for k in names}) for c in msg.channels)
+    channels = tuple(SensorChannelInfo(**{k: getattr(c, k) for k in _CHANNEL_FIELDS}) for c in msg.channels)
     n = int(msg.samples_per_channel)
     return SensorBlock(
         first_index=int(msg.first_sample_index),
