@@ -38,7 +38,9 @@ def spec(
     tag: str = "",
 ) -> Any:
     """A schema field: unit, inclusive range [lo, hi] (lo exclusive if lo_open), choices and spec tag."""
-    return field(metadata={"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices, "tag": tag})
+    return field(
+        metadata={"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices, "tag": tag}
+    )
 
 
 @dataclass(frozen=True)
@@ -203,7 +205,7 @@ _Loader.add_implicit_resolver(
 
 
 def _yaml_load(text: str) -> Any:
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    return yaml.load(text, Loader=_Loader)
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
@@ -328,7 +330,9 @@ def resolve_condition(condition: str) -> list[Path]:
     elif condition.endswith((".yaml", ".yml")):
         files.append(Path(condition))
     elif condition not in ("", "base"):
-        raise ConfigError(f"--condition {condition!r}: expected one of {', '.join(CONDITIONS)} or a YAML file")
+        raise ConfigError(
+            f"--condition {condition!r}: expected one of {', '.join(CONDITIONS)} or a YAML file"
+        )
     return files
 
 
@@ -389,4 +393,6 @@ def check_consistency(config: TwinConfig) -> None:
     for name in ("b1", "b2"):
         bearing: BearingConfig = getattr(config.bearings, name)
         if bearing.inner_radius >= bearing.outer_radius:
-            raise ConfigError(f"bearings.{name}.inner_radius must be smaller than bearings.{name}.outer_radius")
+            raise ConfigError(
+                f"bearings.{name}.inner_radius must be smaller than bearings.{name}.outer_radius"
+            )

@@ -37,7 +37,7 @@ class BagError(TwinError):
         self.what = what
 
 
-class SimulationDiverged(TwinError):
+class SimulationDivergedError(TwinError):
     """The integration failed (NaN/inf, Newton did not converge, non-physical displacement)."""
 
     exit_code = 3

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 MSG_PACKAGE = "roadheader_twin_msgs"
 
-CUTTING_LOAD = "/roadheader/cutting_load"              # roadheader_twin_msgs/msg/CuttingLoad (blocks)
+CUTTING_LOAD = "/roadheader/cutting_load"  # roadheader_twin_msgs/msg/CuttingLoad (blocks)
 CUTTING_LOAD_WRENCH = "/roadheader/cutting_load/wrench"  # geometry_msgs/msg/WrenchStamped (mirror)
-ROTOR_STATE = "/roadheader/rotor_state"                # roadheader_twin_msgs/msg/RotorState (blocks)
-ACCELERATION = "/roadheader/acceleration"              # roadheader_twin_msgs/msg/AccelerationBlock
-IMU_PREFIX = "/roadheader/imu/"                        # + point: sensor_msgs/msg/Imu at a dashboard rate
-CLOCK = "/clock"                                       # rosgraph_msgs/msg/Clock (sim time)
+ROTOR_STATE = "/roadheader/rotor_state"  # roadheader_twin_msgs/msg/RotorState (blocks)
+ACCELERATION = "/roadheader/acceleration"  # roadheader_twin_msgs/msg/AccelerationBlock
+IMU_PREFIX = "/roadheader/imu/"  # + point: sensor_msgs/msg/Imu at a dashboard rate
+CLOCK = "/clock"  # rosgraph_msgs/msg/Clock (sim time)
 
 CUTTING_LOAD_TYPE = f"{MSG_PACKAGE}/msg/CuttingLoad"
 ROTOR_STATE_TYPE = f"{MSG_PACKAGE}/msg/RotorState"
@@ -20,7 +20,12 @@ IMU_TYPE = "sensor_msgs/msg/Imu"
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 
 # REP 103 frame ids of the mount points (x forward along the swing direction, y up, z = x cross y).
-FRAME_IDS = {"head": "cutting_head", "spindle2": "spindle_front", "spindle1": "spindle_rear", "arm": "cutting_arm"}
+FRAME_IDS = {
+    "head": "cutting_head",
+    "spindle2": "spindle_front",
+    "spindle1": "spindle_rear",
+    "arm": "cutting_arm",
+}
 ROTOR_FRAME = "cutting_head"
 
 

@@ -54,7 +54,11 @@ def make_bearing(cfg: BearingConfig, kc_scale: float) -> Bearing:
 
 @jit
 def roller_directions(
-    cage_angle: float, offset_cos: FloatArray, offset_sin: FloatArray, cos_out: FloatArray, sin_out: FloatArray
+    cage_angle: float,
+    offset_cos: FloatArray,
+    offset_sin: FloatArray,
+    cos_out: FloatArray,
+    sin_out: FloatArray,
 ) -> None:
     """cos and sin of every roller angle alpha_i = cage_angle + 2 pi (i - 1)/N_b (eq 16)."""
     ca = math.cos(cage_angle)

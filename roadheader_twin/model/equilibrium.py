@@ -46,7 +46,7 @@ def static_lateral(
 ) -> FloatArray:
     """q_lat (m) with k_lat q + F_b(q) = load (N); Newton with backtracking."""
     guess_stiffness = np.diag([1e9, 1e9, 1e9, 1e9, 0.0, 0.0])
-    q = np.linalg.solve(k_lat + guess_stiffness, load)
+    q = np.asarray(np.linalg.solve(k_lat + guess_stiffness, load), dtype=np.float64)
     scale = max(float(np.abs(load).max()), 1.0)
     for _ in range(max_iter):
         force, tangent = bearing_terms(bearings, cage_angles, q)

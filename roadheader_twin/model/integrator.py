@@ -14,9 +14,12 @@ import numpy.typing as npt
 
 from roadheader_twin.blocks import DOF_NAMES, LoadBlock, StateBlock
 from roadheader_twin.config import TwinConfig
-from roadheader_twin.errors import SimulationDiverged
+from roadheader_twin.errors import SimulationDivergedError
 from roadheader_twin.model import newmark as nm
+from roadheader_twin.model import slots
 from roadheader_twin.model.equilibrium import LATERAL, bearing_terms, static_lateral
+from roadheader_twin.model.loads import pick_arrays, pick_parameters
+from roadheader_twin.model.projection import head_load
 from roadheader_twin.model.rotor import Rotor, build_rotor, lateral_load_vector
 
 FloatArray = npt.NDArray[np.float64]
@@ -30,26 +33,21 @@ FAILURES = {
 
 def kernel_parameters(config: TwinConfig, rotor: Rotor) -> FloatArray:
     """The scalar parameter vector of the Newmark kernel (slots nm.P_*)."""
-    par = np.zeros(nm.N_PAR)
+    par = np.zeros(slots.N_PAR)
     integ, model = config.integrator, rotor.loads
     b1, b2 = rotor.bearings
-    par[nm.P_DT] = integ.dt
-    par[nm.P_TOL] = integ.tolerance
-    par[nm.P_MAXIT] = integ.max_iterations
-    par[nm.P_MAXDISP] = integ.max_displacement
-    par[nm.P_OMEGA] = rotor.omega
-    par[nm.P_MBAR] = rotor.mean_torque
-    par[nm.P_KGC], par[nm.P_EPSGC] = rotor.kgc, rotor.eps_gc
-    par[nm.P_KH], par[nm.P_EPSH] = rotor.kh, rotor.eps_h
-    par[nm.P_TEETH] = rotor.teeth
-    par[nm.P_KC1], par[nm.P_GAP1], par[nm.P_RATIO1] = b1.kc, b1.clearance, b1.cage_ratio
-    par[nm.P_KC2], par[nm.P_GAP2], par[nm.P_RATIO2] = b2.kc, b2.clearance, b2.cage_ratio
-    par[nm.P_ZREF], par[nm.P_KY], par[nm.P_HMAX] = model.z_ref, model.k_y, model.kin.h_max
-    par[nm.P_ARC0] = model.layout.arc_from
-    par[nm.P_ARCW] = model.layout.arc_to - model.layout.arc_from
-    par[nm.P_C1], par[nm.P_C2], par[nm.P_C3] = model.chip
-    par[nm.P_SCM] = model.line_spacing_cm
-    return par
+    par[slots.P_DT] = integ.dt
+    par[slots.P_TOL] = integ.tolerance
+    par[slots.P_MAXIT] = integ.max_iterations
+    par[slots.P_MAXDISP] = integ.max_displacement
+    par[slots.P_OMEGA] = rotor.omega
+    par[slots.P_MBAR] = rotor.mean_torque
+    par[slots.P_KGC], par[slots.P_EPSGC] = rotor.kgc, rotor.eps_gc
+    par[slots.P_KH], par[slots.P_EPSH] = rotor.kh, rotor.eps_h
+    par[slots.P_TEETH] = rotor.teeth
+    par[slots.P_KC1], par[slots.P_GAP1], par[slots.P_RATIO1] = b1.kc, b1.clearance, b1.cage_ratio
+    par[slots.P_KC2], par[slots.P_GAP2], par[slots.P_RATIO2] = b2.kc, b2.clearance, b2.cage_ratio
+    return pick_parameters(model, par)
 
 
 class RotorIntegrator:
@@ -65,7 +63,7 @@ class RotorIntegrator:
         self.steps_per_load = round(config.load.dt / self.dt)
         self.par = kernel_parameters(config, self.rotor)
         layout = self.rotor.loads.layout
-        self._beta = (np.cos(layout.beta0), np.sin(layout.beta0), layout.beta0.copy(), layout.radius.copy())
+        self._beta = pick_arrays(layout)
         b1, b2 = self.rotor.bearings
         self._rollers = (b1.offset_cos, b1.offset_sin, b2.offset_cos, b2.offset_sin)
         self.q = np.zeros(9)
@@ -86,13 +84,11 @@ class RotorIntegrator:
     def initial_state(self, block: LoadBlock) -> None:
         """Static equilibrium under the t = 0 load, zero velocity, a from the equations of motion (A-N5)."""
         rotor, par = self.rotor, self.par
-        z0 = block.z_factor[0].astype(np.float64)
-        y0 = block.y_factor[0].astype(np.float64)
         q = np.zeros(9)
         q[5] = -rotor.mean_torque / self.config.rotor.kt  # A-T1: phi1 = 0, phi2 = -Mbar/k_t
         loads = np.empty(4)
         for _ in range(3):  # phi_h and the load torque at t = 0 agree after a few passes
-            nm.head_load(q[8], z0, y0, *self._beta, par, loads)
+            head_load(q[8], block.z_factor, block.y_factor, 0, 0.0, *self._beta, par, loads)
             kgc0 = rotor.kgc * (1.0 + rotor.eps_gc * math.cos(rotor.teeth * q[5]))
             q[8] = q[5] - loads[3] / kgc0  # A-T1: phi_h = phi_2 - M(0)/k_gc
         stiffness = self.stiffness_at(0.0, q)
@@ -113,8 +109,11 @@ class RotorIntegrator:
         rotor = self.rotor
         k = rotor.stiffness.copy()
         mesh = math.cos(rotor.teeth * (rotor.omega * t + q[5]))
-        for a, b, delta in ((5, 8, rotor.kgc * rotor.eps_gc * mesh),
-                            (3, 6, rotor.kh * rotor.eps_h * mesh), (4, 7, rotor.kh * rotor.eps_h * mesh)):
+        for a, b, delta in (
+            (5, 8, rotor.kgc * rotor.eps_gc * mesh),
+            (3, 6, rotor.kh * rotor.eps_h * mesh),
+            (4, 7, rotor.kh * rotor.eps_h * mesh),
+        ):
             k[a, a] += delta
             k[b, b] += delta
             k[a, b] -= delta
@@ -144,8 +143,8 @@ class RotorIntegrator:
             outputs.append(self._advance(n_steps))
         keep_from = self.step // self.steps_per_load
         if keep_from > self._load_first:
-            self._z = self._z[keep_from - self._load_first:]
-            self._y = self._y[keep_from - self._load_first:]
+            self._z = self._z[keep_from - self._load_first :]
+            self._y = self._y[keep_from - self._load_first :]
             self._load_first = keep_from
         return concatenate_states(outputs, self.output_period, self.step // self.output_every + 1)
 
@@ -153,8 +152,14 @@ class RotorIntegrator:
         cages = (self.rotor.bearings[0].cage_ratio * self.q[2], self.rotor.bearings[1].cage_ratio * self.q[5])
         bearing_force, _ = bearing_terms(self.rotor.bearings, cages, self.q[LATERAL])
         return StateBlock(
-            0, self.output_period, self.q[None].copy(), self.v[None].copy(), self.a[None].copy(),
-            bearing_force[None, :4].copy(), self._initial_loads[None].copy(), np.zeros(1, dtype=np.uint8),
+            0,
+            self.output_period,
+            self.q[None].copy(),
+            self.v[None].copy(),
+            self.a[None].copy(),
+            bearing_force[None, :4].copy(),
+            self._initial_loads[None].copy(),
+            np.zeros(1, dtype=np.uint8),
         )
 
     def _advance(self, n_steps: int) -> StateBlock:
@@ -167,20 +172,48 @@ class RotorIntegrator:
         rotor = self.rotor
         step0 = self.step
         written = nm.newmark_advance(
-            self.q, self.v, self.a, step0, n_steps, self.steps_per_load, self.output_every,
-            self._z, self._y, self._load_first, rotor.mass, rotor.damping, rotor.stiffness, self.par,
-            *self._beta, *self._rollers, out_q, out_v, out_a, out_fb, out_load, out_iter, self._status,
+            self.q,
+            self.v,
+            self.a,
+            step0,
+            n_steps,
+            self.steps_per_load,
+            self.output_every,
+            self._z,
+            self._y,
+            self._load_first,
+            rotor.mass,
+            rotor.damping,
+            rotor.stiffness,
+            self.par,
+            *self._beta,
+            *self._rollers,
+            out_q,
+            out_v,
+            out_a,
+            out_fb,
+            out_load,
+            out_iter,
+            self._status,
         )
         block = StateBlock(
-            first_out, self.output_period, out_q[:written], out_v[:written], out_a[:written],
-            out_fb[:written], out_load[:written], out_iter[:written],
+            first_out,
+            self.output_period,
+            out_q[:written],
+            out_v[:written],
+            out_a[:written],
+            out_fb[:written],
+            out_load[:written],
+            out_iter[:written],
         )
         code = int(self._status[0])
         if code != nm.OK:
             failed_step = int(self._status[1])
             self.step = failed_step - 1
             dof = int(self._status[2])
-            error = SimulationDiverged(failed_step * self.dt, DOF_NAMES[dof] if dof >= 0 else "?", FAILURES[code])
+            error = SimulationDivergedError(
+                failed_step * self.dt, DOF_NAMES[dof] if dof >= 0 else "?", FAILURES[code]
+            )
             error.partial = block  # type: ignore[attr-defined]
             raise error
         self.step = step0 + n_steps

@@ -21,7 +21,10 @@ from scipy.signal import lfilter
 
 from roadheader_twin.blocks import LoadBlock
 from roadheader_twin.config import TwinConfig
+from roadheader_twin.model import slots
+from roadheader_twin.model.jit import jit
 from roadheader_twin.model.layout import Kinematics, PickLayout, kinematics, pick_layout
+from roadheader_twin.model.projection import head_load_series
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
@@ -69,6 +72,22 @@ def load_model(config: TwinConfig) -> LoadModel:
     )
 
 
+def pick_parameters(model: LoadModel, par: FloatArray | None = None) -> FloatArray:
+    """Fill the pick slots of a kernel parameter vector (a new one if none is given)."""
+    par = np.zeros(slots.N_PAR) if par is None else par
+    par[slots.P_ZREF], par[slots.P_KY], par[slots.P_HMAX] = model.z_ref, model.k_y, model.kin.h_max
+    par[slots.P_ARC0] = model.layout.arc_from
+    par[slots.P_ARCW] = model.layout.arc_to - model.layout.arc_from
+    par[slots.P_C1], par[slots.P_C2], par[slots.P_C3] = model.chip
+    par[slots.P_SCM] = model.line_spacing_cm
+    return par
+
+
+def pick_arrays(layout: PickLayout) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """cos beta_i0, sin beta_i0, beta_i0 and r_i: the pick arguments of the compiled projection."""
+    return np.cos(layout.beta0), np.sin(layout.beta0), layout.beta0.copy(), layout.radius.copy()
+
+
 @dataclass(frozen=True)
 class PickFactors:
     """Random load factors of a whole run, shape (n_load, n_picks), float32 (A-N4)."""
@@ -77,40 +96,84 @@ class PickFactors:
     y: Float32Array = field(repr=False)
 
 
-def ar1(innovations: FloatArray, rho: float) -> FloatArray:
-    """x[n] = sqrt(1 - rho^2) e[n] + rho x[n-1], x[0] = e[0], along axis 0 (E-L2): unit variance."""
+def ar1_lfilter(innovations: FloatArray, rho: float) -> FloatArray:
+    """The same recursion through scipy.signal.lfilter along axis 0 (A-N2's wording)."""
     gain = math.sqrt(1.0 - rho * rho)
     zi = ((1.0 - gain) * innovations[0])[None, :]
     out, _ = lfilter([gain], [1.0, -rho], innovations, axis=0, zi=zi)
     return np.asarray(out, dtype=np.float64)
 
 
-def ar1_varying(innovations: FloatArray, rho: FloatArray) -> FloatArray:
-    """The same recursion with a coefficient per sample (the literal reading rho ~ U(0, 1), E-L2)."""
-    out = np.empty_like(innovations)
-    out[0] = innovations[0]
-    gain = np.sqrt(1.0 - rho * rho)
-    for n in range(1, innovations.shape[0]):
-        out[n] = gain[n] * innovations[n] + rho[n] * out[n - 1]
-    return out
+@jit
+def _chi2_factors(
+    e1: FloatArray,
+    e2: FloatArray,
+    e3: FloatArray,
+    rho: FloatArray,
+    per_sample: bool,
+    eta3_ar1: bool,
+    v_z: float,
+    v_y: float,
+    r_zy: float,
+    out_z: Float32Array,
+    out_y: Float32Array,
+) -> None:
+    """E-L2, eq 3, E-L3, E-L3b and A-L5 in one pass over (n, picks); rho is (1, 1) or (n, picks)."""
+    n_load, n_picks = e1.shape
+    xi1 = e1[0].copy()
+    xi2 = e2[0].copy()
+    eta3 = e3[0].copy()
+    cross = math.sqrt(1.0 - r_zy * r_zy)
+    for n in range(n_load):
+        for i in range(n_picks):
+            if n > 0:
+                r = rho[n, i] if per_sample else rho[0, 0]
+                gain = math.sqrt(1.0 - r * r)
+                xi1[i] = gain * e1[n, i] + r * xi1[i]
+                xi2[i] = gain * e2[n, i] + r * xi2[i]
+                if eta3_ar1:
+                    r2 = r * r
+                    eta3[i] = math.sqrt(1.0 - r2 * r2) * e3[n, i] + r2 * eta3[i]
+                else:
+                    eta3[i] = e3[n, i]
+            z_cp = xi1[i] * xi1[i] + xi2[i] * xi2[i] - 2.0
+            out_z[n, i] = 1.0 + v_z * z_cp / 2.0
+            y = 1.0 + v_y * (r_zy * z_cp / 2.0 + cross * eta3[i])
+            out_y[n, i] = y if y > 0.0 else 0.0
 
 
 def generate_factors(config: TwinConfig, model: LoadModel, n_load: int, seed: int) -> PickFactors:
-    """Draw e1, e2, e3 of shape (n_load, n_picks) in that order from default_rng(seed) (A-N5)."""
+    """Draw e1, e2, e3 of shape (n_load, n_picks) in that order from default_rng(seed) (A-N5).
+
+    rho = exp(-alpha dt_L / 2) (E-L2); rho_mode 'uniform' draws rho ~ U(0, 1) per sample and pick after e3
+    (the literal reading). eta3 is AR(1) with rho^2 (A-L5) or white (eta3_mode 'white').
+    """
     rng = np.random.default_rng(seed)
     shape = (n_load, model.layout.n_picks)
     e1 = rng.standard_normal(shape)
     e2 = rng.standard_normal(shape)
     e3 = rng.standard_normal(shape)
     load = config.load
-    if load.rho_mode == "ou":
-        rho = math.exp(-model.alpha * load.dt / 2.0)  # E-L2, A-N2
-        xi1, xi2 = ar1(e1, rho), ar1(e2, rho)
-        eta3 = ar1(e3, rho * rho) if load.eta3_mode == "ar1" else e3  # A-L5
+    per_sample = load.rho_mode == "uniform"
+    if per_sample:
+        rho = rng.uniform(0.0, 1.0, shape)
     else:
-        rho_n = rng.uniform(0.0, 1.0, shape)
-        xi1, xi2 = ar1_varying(e1, rho_n), ar1_varying(e2, rho_n)
-        eta3 = ar1_varying(e3, rho_n * rho_n) if load.eta3_mode == "ar1" else e3
+        rho = np.full((1, 1), math.exp(-model.alpha * load.dt / 2.0))  # E-L2, A-N2
+    z = np.empty(shape, dtype=np.float32)
+    y = np.empty(shape, dtype=np.float32)
+    _chi2_factors(e1, e2, e3, rho, per_sample, load.eta3_mode == "ar1", load.V_Z, load.V_Y, load.R_ZY, z, y)
+    return PickFactors(z=z, y=y)
+
+
+def generate_factors_reference(config: TwinConfig, model: LoadModel, n_load: int, seed: int) -> PickFactors:
+    """The same draws through scipy.signal.lfilter and numpy (the A-N2 wording), for tests; ou mode only."""
+    rng = np.random.default_rng(seed)
+    shape = (n_load, model.layout.n_picks)
+    e1, e2, e3 = rng.standard_normal(shape), rng.standard_normal(shape), rng.standard_normal(shape)
+    load = config.load
+    rho = math.exp(-model.alpha * load.dt / 2.0)
+    xi1, xi2 = ar1_lfilter(e1, rho), ar1_lfilter(e2, rho)
+    eta3 = ar1_lfilter(e3, rho * rho) if load.eta3_mode == "ar1" else e3
     z_cp = xi1 * xi1 + xi2 * xi2 - 2.0  # eq 3
     z = 1.0 + load.V_Z * z_cp / 2.0  # E-L3
     y = 1.0 + load.V_Y * (load.R_ZY * z_cp / 2.0 + math.sqrt(1.0 - load.R_ZY**2) * eta3)  # E-L3b
@@ -146,14 +209,23 @@ def head_loads(
 class LoadGenerator:
     """Cuts a run's random pick loads into LoadBlocks: the same object offline and in the load_generator node."""
 
-    def __init__(self, config: TwinConfig, seed: int, duration: float) -> None:
-        """duration: total simulated time in s (warm-up included); loads cover [0, duration] at load.dt."""
+    def __init__(self, config: TwinConfig, seed: int, duration: float, random: bool = True) -> None:
+        """duration: total simulated time in s (warm-up included); loads cover [0, duration] at load.dt.
+
+        random=False drives the model with the mean pick loads (all factors 1).
+        """
         self.config = config
         self.model = load_model(config)
         self.period = config.load.dt
-        self.n_load = round(duration / self.period) + 2
-        self.factors = generate_factors(config, self.model, self.n_load, seed)
+        self.n_load = round(duration / self.period) + 1
+        if random:
+            self.factors = generate_factors(config, self.model, self.n_load, seed)
+        else:
+            ones = np.ones((self.n_load, self.model.layout.n_picks), dtype=np.float32)
+            self.factors = PickFactors(z=ones, y=ones.copy())
         self.next_index = 0
+        self._par = pick_parameters(self.model)
+        self._picks = pick_arrays(self.model.layout)
 
     @property
     def finished(self) -> bool:
@@ -163,12 +235,23 @@ class LoadGenerator:
     def block(self, first: int, count: int) -> LoadBlock:
         """Samples first .. first+count-1 as a LoadBlock, head loads at nominal angles (phi_h = 0)."""
         stop = min(first + count, self.n_load)
-        idx = np.arange(first, stop)
-        theta = self.model.kin.omega * idx * self.period
+        theta = np.asarray(self.model.kin.omega * (np.arange(first, stop) * self.period), dtype=np.float64)
         z = self.factors.z[first:stop]
         y = self.factors.y[first:stop]
-        ra, rb, rc, m, engaged = head_loads(self.model, theta, z.astype(np.float64), y.astype(np.float64))
-        return LoadBlock(first, self.period, ra, rb, rc, m, engaged, z, y)
+        out = np.empty((stop - first, 4))
+        engaged = np.empty(stop - first, dtype=np.uint16)
+        head_load_series(theta, z, y, *self._picks, self._par, out, engaged)
+        return LoadBlock(
+            first,
+            self.period,
+            out[:, 0].copy(),
+            out[:, 1].copy(),
+            out[:, 2].copy(),
+            out[:, 3].copy(),
+            engaged,
+            z,
+            y,
+        )
 
     def next_block(self, count: int) -> LoadBlock:
         """The next `count` samples (fewer at the end of the run)."""

@@ -21,17 +21,30 @@ import numpy.typing as npt
 
 from roadheader_twin.model.bearing import hertz_force, roller_directions
 from roadheader_twin.model.jit import jit
+from roadheader_twin.model.projection import head_load
+from roadheader_twin.model.slots import (
+    P_DT,
+    P_EPSGC,
+    P_EPSH,
+    P_GAP1,
+    P_GAP2,
+    P_KC1,
+    P_KC2,
+    P_KGC,
+    P_KH,
+    P_MAXDISP,
+    P_MAXIT,
+    P_MBAR,
+    P_OMEGA,
+    P_RATIO1,
+    P_RATIO2,
+    P_TEETH,
+    P_TOL,
+)
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
 IntArray = npt.NDArray[np.int64]
-
-# Slots of the scalar parameter vector `par`.
-P_DT, P_TOL, P_MAXIT, P_MAXDISP, P_OMEGA, P_MBAR = 0, 1, 2, 3, 4, 5
-P_KGC, P_EPSGC, P_KH, P_EPSH, P_TEETH = 6, 7, 8, 9, 10
-P_KC1, P_GAP1, P_RATIO1, P_KC2, P_GAP2, P_RATIO2 = 11, 12, 13, 14, 15, 16
-P_ZREF, P_KY, P_HMAX, P_ARC0, P_ARCW, P_C1, P_C2, P_C3, P_SCM = 17, 18, 19, 20, 21, 22, 23, 24, 25
-N_PAR = 26
 
 # Status codes returned by the kernel.
 OK, NOT_FINITE, NO_CONVERGENCE, TOO_LARGE = 0, 1, 2, 3
@@ -41,76 +54,47 @@ TORSION_IDX = np.array([2, 5, 8], dtype=np.int64)
 
 
 @jit
-def solve_spd(work: FloatArray, n: int) -> None:
-    """Solve the augmented n x (n+1) system in `work` in place by Gaussian elimination without pivoting
-    (the matrix is symmetric positive definite); the solution overwrites column n."""
-    for k in range(n):
-        pivot = work[k, k]
-        for i in range(k + 1, n):
-            factor = work[i, k] / pivot
-            if factor != 0.0:
-                for j in range(k + 1, n + 1):
-                    work[i, j] -= factor * work[k, j]
-    for i in range(n - 1, -1, -1):
-        acc = work[i, n]
-        for j in range(i + 1, n):
-            acc -= work[i, j] * work[j, n]
-        work[i, n] = acc / work[i, i]
+def solve_lateral(jac: FloatArray, res: FloatArray, dq: FloatArray) -> None:
+    """Solve the lateral block of the Newton system for dq[0, 1, 3, 4, 6, 7].
+
+    jac holds the 2 x 2 node blocks B1 (x1, y1), B2 (x2, y2), Bh (xh, yh, diagonal) and the diagonal
+    couplings D12 and D2h in the layout [b1xx, b1xy, b1yy, d12x, d12y, b2xx, b2xy, b2yy, d2hx, d2hy, bhx,
+    bhy]. The chain 1 - 2 - h is block tridiagonal: h and 1 are condensed onto node 2, the 2 x 2 system of
+    node 2 is solved in closed form and the others follow (exact elimination, no pivoting: SPD).
+    """
+    det1 = jac[0] * jac[2] - jac[1] * jac[1]
+    p = jac[2] / det1
+    q = -jac[1] / det1
+    s = jac[0] / det1
+    dx, dy = jac[3], jac[4]
+    hx, hy = jac[8], jac[9]
+    s11 = jac[5] - hx * hx / jac[10] - dx * dx * p
+    s12 = jac[6] - dx * dy * q
+    s22 = jac[7] - hy * hy / jac[11] - dy * dy * s
+    r2x = res[3] - hx * res[6] / jac[10] - dx * (p * res[0] + q * res[1])
+    r2y = res[4] - hy * res[7] / jac[11] - dy * (q * res[0] + s * res[1])
+    det2 = s11 * s22 - s12 * s12
+    u2x = (s22 * r2x - s12 * r2y) / det2
+    u2y = (s11 * r2y - s12 * r2x) / det2
+    e1x = res[0] - dx * u2x
+    e1y = res[1] - dy * u2y
+    dq[0] = p * e1x + q * e1y
+    dq[1] = q * e1x + s * e1y
+    dq[3] = u2x
+    dq[4] = u2y
+    dq[6] = (res[6] - hx * u2x) / jac[10]
+    dq[7] = (res[7] - hy * u2y) / jac[11]
 
 
 @jit
-def head_load(
-    theta: float,
-    zf: FloatArray,
-    yf: FloatArray,
-    beta_cos: FloatArray,
-    beta_sin: FloatArray,
-    beta0: FloatArray,
-    radius: FloatArray,
-    par: FloatArray,
-    out: FloatArray,
-) -> int:
-    """Ra, Rb, Rc (N), M (N*m) into out[0:4] at head angle theta = w t + phi_h; returns the engaged count.
-
-    Same projection as loads.head_loads (E-L5, A-L2, A-G5, A-G6, eq 8, eq 12), one time instant.
-    """
-    ct = math.cos(theta)
-    st = math.sin(theta)
-    two_pi = 2.0 * math.pi
-    arc0 = par[P_ARC0]
-    arcw = par[P_ARCW]
-    zref = par[P_ZREF]
-    ky = par[P_KY]
-    hmax_cm = par[P_HMAX] * 100.0
-    c1 = par[P_C1]
-    c2 = par[P_C2]
-    c3 = par[P_C3]
-    s_cm = par[P_SCM]
-    ra = 0.0
-    rb = 0.0
-    rc = 0.0
-    m = 0.0
-    count = 0
-    for i in range(beta0.shape[0]):
-        rel = beta0[i] + theta - arc0
-        rel -= two_pi * math.floor(rel / two_pi)
-        if rel <= arcw:
-            cb = beta_cos[i] * ct - beta_sin[i] * st
-            sb = beta_sin[i] * ct + beta_cos[i] * st
-            zbar = zref * cb
-            z = zbar * zf[i]
-            y = ky * zbar * yf[i]
-            rb += z * sb - y * cb
-            ra += -z * cb - y * sb
-            h = hmax_cm * cb
-            rc += z * (c1 / (c2 + h) + c3) * h / s_cm
-            m += z * radius[i]
-            count += 1
-    out[0] = ra
-    out[1] = rb
-    out[2] = rc
-    out[3] = m
-    return count
+def solve_torsion(
+    t11: float, t12: float, t22: float, t23: float, t33: float, res: FloatArray, dq: FloatArray
+) -> None:
+    """Solve the tridiagonal torsional block (phi1 - phi2 - phih) for dq[2, 5, 8]."""
+    u2 = (res[5] - t12 * res[2] / t11 - t23 * res[8] / t33) / (t22 - t12 * t12 / t11 - t23 * t23 / t33)
+    dq[5] = u2
+    dq[2] = (res[2] - t12 * u2) / t11
+    dq[8] = (res[8] - t23 * u2) / t33
 
 
 @jit
@@ -148,8 +132,8 @@ def newmark_advance(
     """Advance (q, v, a) in place from step `step0` by n_steps; returns the number of outputs written.
 
     zfac/yfac[j - load_first] hold the factors of load sample j. Every `output_every` steps the state is
-    written to out_*[k]. status = [code, step, dof] is set when a step fails (the state is left at the
-    last good step).
+    written to out_*[k] (bearing forces from the last Newton evaluation, |dq| < tol away). status = [code,
+    step, dof] is set when a step fails; the state is then left at the last good step.
     """
     dt = par[P_DT]
     tol = par[P_TOL]
@@ -159,18 +143,9 @@ def newmark_advance(
     teeth = par[P_TEETH]
     a0 = 4.0 / (dt * dt)
     a1 = 2.0 / dt
-    n_picks = beta0.shape[0]
-    # The lateral DOFs [x1, y1, x2, y2, xh, yh] and the torsional [phi1, phi2, phih] form uncoupled blocks
-    # of the Jacobian; K and C couple each DOF to at most two others (x, y and phi chains).
+    # Constant part of the Jacobian 4/dt^2 M + 2/dt C + K: K and C couple each DOF only along its chain
+    # (x1-x2-xh, y1-y2-yh, phi1-phi2-phih), so three entries per row suffice.
     jac0 = a0 * np.diag(mass) + a1 * damping + stiffness
-    jac_lat = np.empty((6, 6))
-    for i in range(6):
-        for k in range(6):
-            jac_lat[i, k] = jac0[LATERAL_IDX[i], LATERAL_IDX[k]]
-    jac_tor = np.empty((3, 3))
-    for i in range(3):
-        for k in range(3):
-            jac_tor[i, k] = jac0[TORSION_IDX[i], TORSION_IDX[k]]
     chain_k = np.empty((9, 3))
     chain_c = np.empty((9, 3))
     chain_j = np.empty((9, 3), dtype=np.int64)
@@ -180,18 +155,16 @@ def newmark_advance(
             chain_j[i, k] = base + 3 * k
             chain_k[i, k] = stiffness[i, base + 3 * k]
             chain_c[i, k] = damping[i, base + 3 * k]
+    lat = np.empty(12)
     qn = np.empty(9)
     vn = np.empty(9)
     an = np.empty(9)
     res = np.empty(9)
     dq = np.empty(9)
     fext = np.zeros(9)
-    bear = np.empty(5)
+    bear1 = np.empty(5)
+    bear2 = np.empty(5)
     loads = np.empty(4)
-    work_lat = np.empty((6, 7))
-    work_tor = np.empty((3, 4))
-    zf = np.empty(n_picks)
-    yf = np.empty(n_picks)
     c1_dir = np.empty(roll1_cos.shape[0])
     s1_dir = np.empty(roll1_cos.shape[0])
     c2_dir = np.empty(roll2_cos.shape[0])
@@ -201,17 +174,10 @@ def newmark_advance(
     for s in range(n_steps):
         step = step0 + s + 1
         t = step * dt
-        j = step // steps_per_load
+        row = step // steps_per_load - load_first
         w = (step % steps_per_load) / steps_per_load
-        row = j - load_first
-        for i in range(n_picks):
-            zf[i] = zfac[row, i]
-            yf[i] = yfac[row, i]
-            if w > 0.0:
-                zf[i] += w * (zfac[row + 1, i] - zfac[row, i])
-                yf[i] += w * (yfac[row + 1, i] - yfac[row, i])
         # A-N3: angles of this step from the previous step's torsional perturbations.
-        head_load(omega * t + q[8], zf, yf, beta_cos, beta_sin, beta0, radius, par, loads)
+        head_load(omega * t + q[8], zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, par, loads)
         fext[2] = par[P_MBAR]
         fext[6] = loads[1]
         fext[7] = loads[0]
@@ -236,59 +202,44 @@ def newmark_advance(
                     jj = chain_j[i, k]
                     acc += chain_c[i, k] * vn[jj] + chain_k[i, k] * qn[jj]
                 res[i] = acc
-            for i in range(6):
-                for k in range(6):
-                    work_lat[i, k] = jac_lat[i, k]
-            for i in range(3):
-                for k in range(3):
-                    work_tor[i, k] = jac_tor[i, k]
             # time-varying mesh stiffness (A-S2, A-S3)
             tw = dkgc * (qn[5] - qn[8])
             res[5] += tw
             res[8] -= tw
-            work_tor[1, 1] += dkgc
-            work_tor[2, 2] += dkgc
-            work_tor[1, 2] -= dkgc
-            work_tor[2, 1] -= dkgc
             if dkh != 0.0:
                 for d in range(2):
                     lw = dkh * (qn[3 + d] - qn[6 + d])
                     res[3 + d] += lw
                     res[6 + d] -= lw
-                    work_lat[2 + d, 2 + d] += dkh
-                    work_lat[4 + d, 4 + d] += dkh
-                    work_lat[2 + d, 4 + d] -= dkh
-                    work_lat[4 + d, 2 + d] -= dkh
             # Hertz bearings on m1 (DOFs 0, 1) and m2 (DOFs 3, 4)
-            hertz_force(qn[0], qn[1], c1_dir, s1_dir, par[P_KC1], par[P_GAP1], bear)
-            res[0] += bear[0]
-            res[1] += bear[1]
-            work_lat[0, 0] += bear[2]
-            work_lat[0, 1] += bear[3]
-            work_lat[1, 0] += bear[3]
-            work_lat[1, 1] += bear[4]
-            hertz_force(qn[3], qn[4], c2_dir, s2_dir, par[P_KC2], par[P_GAP2], bear)
-            res[3] += bear[0]
-            res[4] += bear[1]
-            work_lat[2, 2] += bear[2]
-            work_lat[2, 3] += bear[3]
-            work_lat[3, 2] += bear[3]
-            work_lat[3, 3] += bear[4]
-            for i in range(6):
-                work_lat[i, 6] = -res[LATERAL_IDX[i]]
-            for i in range(3):
-                work_tor[i, 3] = -res[TORSION_IDX[i]]
-            solve_spd(work_lat, 6)
-            solve_spd(work_tor, 3)
-            for i in range(6):
-                dq[LATERAL_IDX[i]] = work_lat[i, 6]
-            for i in range(3):
-                dq[TORSION_IDX[i]] = work_tor[i, 3]
+            hertz_force(qn[0], qn[1], c1_dir, s1_dir, par[P_KC1], par[P_GAP1], bear1)
+            hertz_force(qn[3], qn[4], c2_dir, s2_dir, par[P_KC2], par[P_GAP2], bear2)
+            res[0] += bear1[0]
+            res[1] += bear1[1]
+            res[3] += bear2[0]
+            res[4] += bear2[1]
+            for i in range(9):
+                res[i] = -res[i]
+            lat[0] = jac0[0, 0] + bear1[2]
+            lat[1] = bear1[3]
+            lat[2] = jac0[1, 1] + bear1[4]
+            lat[3] = jac0[0, 3]
+            lat[4] = jac0[1, 4]
+            lat[5] = jac0[3, 3] + dkh + bear2[2]
+            lat[6] = bear2[3]
+            lat[7] = jac0[4, 4] + dkh + bear2[4]
+            lat[8] = jac0[3, 6] - dkh
+            lat[9] = jac0[4, 7] - dkh
+            lat[10] = jac0[6, 6] + dkh
+            lat[11] = jac0[7, 7] + dkh
+            solve_lateral(lat, res, dq)
+            solve_torsion(
+                jac0[2, 2], jac0[2, 5], jac0[5, 5] + dkgc, jac0[5, 8] - dkgc, jac0[8, 8] + dkgc, res, dq
+            )
             largest = 0.0
             for i in range(9):
                 qn[i] += dq[i]
-                if abs(dq[i]) > largest:
-                    largest = abs(dq[i])
+                largest = max(largest, abs(dq[i]))
             if not math.isfinite(largest):
                 break
             if largest < tol:
@@ -326,19 +277,16 @@ def newmark_advance(
             q[i] = qn[i]
             v[i] = vn[i]
             a[i] = an[i]
-        if it > iter_max_interval:
-            iter_max_interval = it
+        iter_max_interval = max(iter_max_interval, it)
         if step % output_every == 0:
             for i in range(9):
                 out_q[written, i] = q[i]
                 out_v[written, i] = v[i]
                 out_a[written, i] = a[i]
-            hertz_force(q[0], q[1], c1_dir, s1_dir, par[P_KC1], par[P_GAP1], bear)
-            out_fb[written, 0] = bear[0]
-            out_fb[written, 1] = bear[1]
-            hertz_force(q[3], q[4], c2_dir, s2_dir, par[P_KC2], par[P_GAP2], bear)
-            out_fb[written, 2] = bear[0]
-            out_fb[written, 3] = bear[1]
+            out_fb[written, 0] = bear1[0]
+            out_fb[written, 1] = bear1[1]
+            out_fb[written, 2] = bear2[0]
+            out_fb[written, 3] = bear2[1]
             for i in range(4):
                 out_load[written, i] = loads[i]
             out_iter[written] = min(iter_max_interval, 255)

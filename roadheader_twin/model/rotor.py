@@ -60,7 +60,12 @@ def stiffness_matrix(kb: float, kt: float, kgc: float, kh: float) -> FloatArray:
     """K of eqs 23-31 without the bearings (E-M7: they are the nonlinear F_b)."""
     k = np.zeros((9, 9))
     for a, b, value in (
-        (X1, X2, kb), (Y1, Y2, kb), (X2, XH, kh), (Y2, YH, kh), (PHI1, PHI2, kt), (PHI2, PHIH, kgc),
+        (X1, X2, kb),
+        (Y1, Y2, kb),
+        (X2, XH, kh),
+        (Y2, YH, kh),
+        (PHI1, PHI2, kt),
+        (PHI2, PHIH, kgc),
     ):
         k[a, a] += value
         k[b, b] += value

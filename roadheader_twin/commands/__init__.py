@@ -1,0 +1,5 @@
+"""The subcommands of `roadheader-twin`, one module per concern; each has register(subparsers)."""
+
+from __future__ import annotations
+
+COMMAND_MODULES = ("roadheader_twin.commands.simulate",)

@@ -1,0 +1,91 @@
+"""`roadheader-twin simulate` and `roadheader-twin modes`: the offline physics core."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from roadheader_twin.commands.common import add_config_options, positive_float
+
+
+def _add_config_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--condition",
+        default="fp6",
+        help="fp6, fp10 or an overlay YAML file on config/xtr260.yaml (default fp6)",
+    )
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one configuration value, e.g. load.V_Z=0.4 (repeatable)",
+    )
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Offline simulation: time series, summary.json and a bag in --out."""
+    from roadheader_twin.config import load_config
+    from roadheader_twin.output import write_simulation
+    from roadheader_twin.progress import Progress
+    from roadheader_twin.simulate import run
+
+    config = load_config(args.condition, args.overrides)
+    total = config.integrator.warmup + args.duration
+    with Progress("simulate", total, enabled=total >= 2.0) as progress:
+        result = run(config, args.seed, args.duration, random=not args.no_random, progress=progress.update)
+    data = write_simulation(result, Path(args.out), bag=not args.no_bag)
+    if result.diverged is not None:
+        raise result.diverged
+    head = data["channels"]
+    print(
+        f"simulated {data['simulated_s']:.2f} s of {config.condition} in {data['wall_s']:.2f} s "
+        f"({data['real_time_factor']:.1f}x real time, JIT {data['jit_s']:.1f} s) -> {args.out}"
+    )
+    for name, stats in head.items():
+        unit = "rad/s^2" if name.endswith("alpha") else "m/s^2"
+        print(
+            f"  {name:12s} max {stats['max']:9.3f}  variance {stats['variance']:10.3f}  rms {stats['rms']:8.3f} {unit}"
+        )
+    return 0
+
+
+def cmd_modes(args: argparse.Namespace) -> int:
+    """Linearised natural frequencies at the mean-load equilibrium."""
+    from roadheader_twin.config import load_config
+    from roadheader_twin.model.modes import modal_analysis
+    from roadheader_twin.model.rotor import build_rotor
+
+    result = modal_analysis(build_rotor(load_config(args.condition, args.overrides)))
+    if args.json:
+        print(
+            json.dumps(
+                {"modes": [m.to_dict() for m in result.modes], "real_roots_per_s": list(result.real_roots)},
+                indent=2,
+            )
+        )
+        return 0
+    print(f"{'f [Hz]':>10s} {'zeta':>8s}  dominant DOF")
+    for mode in result.modes:
+        print(f"{mode.frequency_hz:10.2f} {mode.damping_ratio:8.4f}  {mode.dominant_dof}")
+    print("real roots [1/s]: " + ", ".join(f"{r:.4g}" for r in result.real_roots))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the subcommands of this module."""
+    simulate = sub.add_parser("simulate", help="offline simulation: time series, summary.json, bag")
+    add_config_options(simulate)
+    simulate.add_argument("--duration", type=positive_float, default=20.0, help="analysed time in s (default 20)")
+    simulate.add_argument("--seed", type=int, default=1, help="random seed (A-N5, default 1)")
+    simulate.add_argument("--out", required=True, help="output folder")
+    simulate.add_argument("--no-random", action="store_true", help="drive with the mean pick loads")
+    simulate.add_argument("--no-bag", action="store_true", help="skip writing DIR/bag/")
+    simulate.set_defaults(handler=cmd_simulate)
+
+    modes = sub.add_parser("modes", help="linearised natural frequencies and damping ratios")
+    add_config_options(modes)
+    modes.add_argument("--json", action="store_true", help="print JSON")
+    modes.set_defaults(handler=cmd_modes)

@@ -1,0 +1,129 @@
+"""VirtualAccelerometer: a SCADAS-like acquisition of the rotor's accelerations; the same object offline
+and in the virtual_accelerometer node.
+
+Per channel: an 8th-order Butterworth anti-alias low-pass (corner cutoff_ratio * sample_rate) run on the
+rotor's recorded accelerations (10 kHz, A-N7) with its state kept between blocks, then linear interpolation at
+the acquisition instants k / sample_rate, then white noise of the configured density. The sensor sits on the
+rotating DOFs of eq 22 (cutting head, front and rear spindle mass): the paper's sensors sat on the non-rotating
+cantilever shell (MODEL.md section 3), which this model holds rigid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+from scipy.signal import butter, sosfilt, sosfilt_zi
+
+from roadheader_twin.blocks import SensorBlock, SensorChannelInfo, StateBlock
+from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.config import SensorConfig
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class VirtualAccelerometer:
+    """Turns StateBlocks into SensorBlocks of `block_size` samples at `sample_rate`."""
+
+    def __init__(
+        self,
+        config: SensorConfig,
+        seed: int,
+        input_period: float,
+        channels: tuple[str, ...] = tuple(ACCELERATION_CHANNELS),
+    ) -> None:
+        self.config = config
+        self.sample_rate = config.sample_rate
+        self.block_size = config.block_size
+        self.input_period = input_period
+        self.step_ratio = (1.0 / input_period) / config.sample_rate  # input samples per sensor sample
+        if self.step_ratio < 1.0:
+            raise ValueError(
+                f"sensor.sample_rate = {config.sample_rate:g} Hz exceeds the rotor output rate "
+                f"{1.0 / input_period:g} Hz"
+            )
+        cutoff = config.cutoff_ratio * config.sample_rate
+        self.sos = butter(8, cutoff, btype="low", fs=1.0 / input_period, output="sos")
+        self.dofs = np.array([ACCELERATION_CHANNELS[name][3] for name in channels])
+        self.channels = tuple(
+            SensorChannelInfo(
+                name=name,
+                point=ACCELERATION_CHANNELS[name][0],
+                direction=ACCELERATION_CHANNELS[name][1],
+                unit=ACCELERATION_CHANNELS[name][2],
+                sensitivity=config.sensitivity,
+                noise_density=config.noise_density,
+                cutoff_hz=cutoff,
+            )
+            for name in channels
+        )
+        self.noise_sigma = config.noise_density * math.sqrt(config.sample_rate / 2.0)
+        self.rng = np.random.default_rng(seed + config.seed_offset)
+        self._zi: FloatArray | None = None
+        self._last: FloatArray | None = None  # last filtered input sample, index _next_input - 1
+        self._next_input = 0
+        self._next_sample = 0  # index of the next acquisition sample to compute
+        self._pending: list[FloatArray] = []
+        self._pending_first = 0
+
+    def feed(self, states: StateBlock) -> list[SensorBlock]:
+        """Filter and sample a StateBlock; returns every full block that became available."""
+        if len(states) == 0:
+            return []
+        if states.first_index != self._next_input:
+            raise ValueError(f"state block starts at {states.first_index}, expected {self._next_input}")
+        x = states.qdd[:, self.dofs].T
+        if self._zi is None:
+            self._zi = sosfilt_zi(self.sos)[:, None, :] * x[None, :, 0, None]
+        y, self._zi = sosfilt(self.sos, x, axis=-1, zi=self._zi)
+        base = self._next_input
+        if self._last is not None:
+            y = np.concatenate([self._last[:, None], y], axis=1)
+            base -= 1
+        last_input = self._next_input + x.shape[1] - 1
+        self._next_input += x.shape[1]
+        self._last = y[:, -1].copy()
+        k_stop = math.floor(last_input / self.step_ratio) + 1  # samples at or before the last input
+        if k_stop > self._next_sample:
+            k = np.arange(self._next_sample, k_stop)
+            position = k * self.step_ratio - base
+            left = np.minimum(np.floor(position).astype(np.int64), y.shape[1] - 1)
+            right = np.minimum(left + 1, y.shape[1] - 1)
+            frac = position - left
+            samples = y[:, left] + frac * (y[:, right] - y[:, left])
+            if self.noise_sigma > 0.0:
+                samples = samples + self.noise_sigma * self.rng.standard_normal((len(k), len(self.dofs))).T
+            self._pending.append(samples)
+            self._next_sample = k_stop
+        return self._emit(final=False)
+
+    def flush(self) -> list[SensorBlock]:
+        """Emit what is left as a last, shorter block."""
+        return self._emit(final=True)
+
+    def _emit(self, final: bool) -> list[SensorBlock]:
+        if not self._pending:
+            return []
+        data = np.concatenate(self._pending, axis=1)
+        blocks = []
+        start = 0
+        while data.shape[1] - start >= self.block_size or (final and start < data.shape[1]):
+            stop = min(start + self.block_size, data.shape[1])
+            blocks.append(
+                SensorBlock(
+                    self._pending_first + start, self.sample_rate, self.channels, data[:, start:stop].copy()
+                )
+            )
+            start = stop
+        self._pending = [data[:, start:]] if start < data.shape[1] else []
+        self._pending_first += start
+        return blocks
+
+
+def concatenate_sensor(blocks: list[SensorBlock]) -> SensorBlock:
+    """Join consecutive SensorBlocks into one."""
+    if not blocks:
+        raise ValueError("no sensor blocks to join")
+    data = np.concatenate([b.data for b in blocks], axis=1)
+    return SensorBlock(blocks[0].first_index, blocks[0].sample_rate, blocks[0].channels, data)
