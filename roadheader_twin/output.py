@@ -95,6 +95,7 @@ def write_simulation(result: SimulationResult, out_dir: Path, bag: bool = True) 
             result.states,
             result.sensor,
             imu_rate_hz=result.config.sensor.imu_rate,
+            config=result.config.to_dict(),
         )
         data["bag"] = str(out_dir / BAG)
     write_json(out_dir / SUMMARY, data)

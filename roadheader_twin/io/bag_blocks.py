@@ -9,12 +9,15 @@ at its sim-time stamp (block messages at their first sample), so the recorded /c
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from roadheader_twin import topics
 from roadheader_twin.blocks import LoadBlock, SensorBlock, StateBlock
+from roadheader_twin.io.bag_metadata import CONFIG_KEY
 from roadheader_twin.io.bag_writer import BagWriter
 from roadheader_twin.io.messages import (
     Fields,
@@ -98,13 +101,20 @@ def write_blocks_bag(
     imu_rate_hz: float = 50.0,
     wrench_rate_hz: float = 50.0,
     clock_rate_hz: float = 100.0,
+    config: Mapping[str, Any] | None = None,
     **writer_options: Any,
 ) -> int:
     """Write a run's blocks to the new bag directory `out_dir`; returns the number of messages written.
 
     Mirror / clock rates in Hz (imu and wrench mirrors pick every round(rate_in / rate)-th sample; 0 for no
-    /clock). `writer_options` go to BagWriter (compression, zstd_level, chunk_size, split_size, ...).
+    /clock). config: the run's resolved configuration (TwinConfig.to_dict()), stored as YAML text in the
+    bag's custom_data[CONFIG_KEY] so the bag alone says which condition it is (speed, modes, ...).
+    `writer_options` go to BagWriter (compression, zstd_level, chunk_size, split_size, ...).
     """
+    if config is not None:
+        custom = dict(writer_options.pop("custom_data", None) or {})
+        custom[CONFIG_KEY] = yaml.safe_dump(dict(config), sort_keys=False)
+        writer_options["custom_data"] = custom
     items = twin_messages(
         load_blocks,
         state_blocks,

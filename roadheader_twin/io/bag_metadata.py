@@ -24,6 +24,8 @@ from roadheader_twin.errors import BagError
 METADATA_FILE = "metadata.yaml"
 VERSION = 9
 ROS_DISTRO = "kilted"
+# custom_data key holding the resolved twin configuration (YAML text of TwinConfig.to_dict()) of the run
+CONFIG_KEY = "roadheader_twin.config"
 
 
 @dataclass

@@ -14,6 +14,7 @@ metadata and metadata.yaml). The hooks into rosbags (`McapWriter.compressor`, `.
 from __future__ import annotations
 
 import signal
+import struct
 from collections import Counter
 from collections.abc import Callable, Sequence
 from contextlib import suppress
@@ -94,9 +95,20 @@ class McapFile:
         ext = cast("ConnectionExtRosbag2", connection.ext)
         self.storage.add_connection(connection, qos_yaml(list(ext.offered_qos_profiles)))
 
-    def write(self, connection: Connection, t_ns: int, data: bytes | memoryview, chunk_size: int) -> bool:
-        """Write one message; True if a chunk was closed and flushed to the OS by this call."""
-        self.storage.write(connection, t_ns, data)
+    def write(
+        self,
+        connection: Connection,
+        t_ns: int,
+        data: bytes | memoryview,
+        chunk_size: int,
+        publish_ns: int | None = None,
+    ) -> bool:
+        """Write one message (log time `t_ns`, MCAP publish time `publish_ns`, default `t_ns`); True if a
+        chunk was closed and flushed to the OS by this call."""
+        if publish_ns is None:
+            self.storage.write(connection, t_ns, data)
+        else:
+            _write_message(self.storage, connection, t_ns, publish_ns, data)
         self.record.add(t_ns)
         self.pending[connection.topic] += 1
         if self.storage.chunk.bio.tell() >= chunk_size:
@@ -124,6 +136,23 @@ class McapFile:
     def close(self, serialized_metadata: str) -> None:
         """Write the summary (schemas, channels, chunk indexes, statistics) and the footer."""
         self.storage.close(VERSION, serialized_metadata)
+
+
+def _write_message(
+    storage: McapWriter, connection: Connection, log_ns: int, publish_ns: int, data: bytes | memoryview
+) -> None:
+    """McapWriter.write with a publish time of its own (rosbags writes publish time = log time)."""
+    storage.message_start_time = min(log_ns, storage.message_start_time)
+    storage.message_end_time = max(log_ns, storage.message_end_time)
+    storage.channel_stats[connection.id] += 1
+    chunk = storage.chunk
+    chunk.message_start_time = min(log_ns, chunk.message_start_time)
+    chunk.message_end_time = max(log_ns, chunk.message_end_time)
+    chunk.msgs[connection.id].append((log_ns, chunk.bio.tell()))
+    header = struct.pack("<HIQQ", connection.id, 0, log_ns, publish_ns)  # channel, sequence, log, publish
+    chunk.bio.write(struct.pack("<BQ", 0x05, len(header) + len(data)))  # opcode Message, record length
+    chunk.bio.write(header)
+    chunk.bio.write(data)
 
 
 class BagWriter:
@@ -267,8 +296,13 @@ class BagWriter:
             raise BagError(self.path, f"cannot serialize a {msgtype} on {topic}: {one_line(err)}") from None
         self.write_raw(topic, t_ns, data)
 
-    def write_raw(self, topic: str, t_ns: int, data: bytes | memoryview) -> None:
-        """Write an already CDR-serialized message (e.g. what an rclpy raw subscription receives)."""
+    def write_raw(
+        self, topic: str, t_ns: int, data: bytes | memoryview, publish_ns: int | None = None
+    ) -> None:
+        """Write an already CDR-serialized message (e.g. what an rclpy raw subscription receives).
+
+        t_ns: log time in ns (the twin: sim time); publish_ns: the MCAP publish time in ns (the recorder:
+        wall-clock receive time), default t_ns."""
         if self._file is None:
             raise BagError(self.path, "bag writer is not open")
         self.add_topic(topic)
@@ -277,7 +311,8 @@ class BagWriter:
         try:
             self._maybe_split(t_ns)
             assert self._file is not None
-            if self._file.write(connection, int(t_ns), data, self.chunk_size):
+            publish = None if publish_ns is None else int(publish_ns)
+            if self._file.write(connection, int(t_ns), data, self.chunk_size, publish):
                 self._mark_flushed()
             record.count += 1
         finally:
