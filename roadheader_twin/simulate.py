@@ -7,6 +7,7 @@ DDS run reproduces this driver's numbers exactly. The run simulates warm-up + du
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -67,7 +68,8 @@ def compile_kernel(config: TwinConfig) -> float:
     """Run the kernel on a few steps so that compilation (or the cache load) is timed apart; returns s."""
     start = time.perf_counter()
     probe = LoadGenerator(config, seed=0, duration=4 * config.load.dt, random=False)
-    RotorIntegrator(config).feed(probe.next_block(probe.n_load))
+    with contextlib.suppress(SimulationDivergedError):  # compiled all the same; the run reports it
+        RotorIntegrator(config).feed(probe.next_block(probe.n_load))
     return time.perf_counter() - start
 
 

@@ -36,6 +36,14 @@ def bearing_terms(
     return force, tangent
 
 
+def _newton_step(jacobian: FloatArray, rhs: FloatArray) -> FloatArray:
+    """Solve for the Newton step; the minimum-norm step where the shaft floats inside the clearance."""
+    try:
+        return np.asarray(np.linalg.solve(jacobian, rhs), dtype=np.float64)
+    except np.linalg.LinAlgError:
+        return np.asarray(np.linalg.lstsq(jacobian, rhs, rcond=None)[0], dtype=np.float64)
+
+
 def static_lateral(
     k_lat: FloatArray,
     bearings: tuple[Bearing, Bearing],
@@ -52,7 +60,7 @@ def static_lateral(
         force, tangent = bearing_terms(bearings, cage_angles, q)
         residual = k_lat @ q + force - load
         norm = float(np.abs(residual).max())
-        step = np.linalg.solve(k_lat + tangent, -residual)
+        step = _newton_step(k_lat + tangent, -residual)
         if float(np.abs(step).max()) < tol:
             return q + step
         lam = 1.0

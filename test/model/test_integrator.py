@@ -1,0 +1,99 @@
+"""RotorIntegrator over load blocks: compiled vs plain Python, block-size invariance, divergence."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from roadheader_twin.config import load_config
+from roadheader_twin.errors import SimulationDivergedError
+from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
+from roadheader_twin.model.loads import LoadGenerator
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def integrate(config, duration: float, block: int, seed: int = 1):
+    generator = LoadGenerator(config, seed=seed, duration=duration)
+    integrator = RotorIntegrator(config)
+    blocks = []
+    while not generator.finished:
+        blocks.append(integrator.feed(generator.next_block(block)))
+    return concatenate_states(blocks, integrator.output_period, 0)
+
+
+PYTHON_RUN = """
+import json, sys
+import numpy as np
+from roadheader_twin.config import load_config
+sys.path.insert(0, sys.argv[1])
+from test_integrator import integrate
+state = integrate(load_config("fp6"), 0.01, 40)
+print(json.dumps({"q": state.q.tolist(), "qdd": state.qdd.tolist(), "it": state.newton_iterations.tolist()}))
+"""
+
+
+def test_numba_and_plain_python_steps_agree() -> None:
+    """NUMBA_DISABLE_JIT=1 runs the very same kernel source as plain Python (the reference step)."""
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=str(REPO))
+    done = subprocess.run(
+        [sys.executable, "-c", PYTHON_RUN, str(Path(__file__).parent)],
+        env=env, capture_output=True, text=True, timeout=600, check=True,
+    )
+    plain = json.loads(done.stdout)
+    compiled = integrate(load_config("fp6"), 0.01, 40)
+    for key, ours in (("q", compiled.q), ("qdd", compiled.qdd)):
+        theirs = np.array(plain[key])
+        scale = np.abs(ours).max(axis=0)
+        assert np.all(np.abs(ours - theirs) <= 1e-9 * scale), key
+    assert plain["it"] == compiled.newton_iterations.tolist()
+
+
+def test_newton_converges_in_two_iterations_every_step() -> None:
+    state = integrate(load_config("fp6"), 0.2, 400)
+    assert np.all(state.newton_iterations[1:] == 2)  # A-N1
+
+
+def test_block_sizes_do_not_change_a_single_bit() -> None:
+    config = load_config("fp6")
+    a = integrate(config, 0.12, 400)
+    b = integrate(config, 0.12, 37)
+    for name in ("q", "qd", "qdd", "bearing_force", "head_load"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+def test_the_same_seed_gives_identical_results() -> None:
+    config = load_config("fp6")
+    a, b = integrate(config, 0.05, 400, seed=3), integrate(config, 0.05, 400, seed=3)
+    c = integrate(config, 0.05, 400, seed=4)
+    assert np.array_equal(a.qdd, b.qdd)
+    assert not np.array_equal(a.qdd, c.qdd)
+
+
+@pytest.mark.parametrize(
+    ("override", "what", "dof"),
+    [
+        ("integrator.max_displacement=1e-4", "non-physical", ("y1", "y2", "yh", "x1", "x2", "xh")),
+        ("integrator.max_iterations=1", "Newton did not converge", None),
+    ],
+)
+def test_divergence_names_time_and_dof_and_keeps_the_states(override: str, what: str, dof) -> None:
+    config = load_config("fp6", [override])
+    generator = LoadGenerator(config, seed=1, duration=0.05)
+    integrator = RotorIntegrator(config)
+    with pytest.raises(SimulationDivergedError) as caught:
+        while not generator.finished:
+            integrator.feed(generator.next_block(400))
+    error = caught.value
+    assert what in str(error) and "\n" not in str(error)
+    assert error.time_s >= 0.0 and f"t = {error.time_s:.6f} s" in str(error)
+    if dof is not None:
+        assert error.dof in dof
+    partial = error.partial  # type: ignore[attr-defined]
+    assert np.all(np.isfinite(partial.q))

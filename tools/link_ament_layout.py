@@ -1,0 +1,43 @@
+"""Lay the ament files of setup.py's data_files into a prefix as symlinks (for the editable venv install).
+
+pip's editable install skips data_files, so `share/ament_index/.../roadheader_twin`, `share/roadheader_twin/`
+and `lib/roadheader_twin/<node>` would be missing from the venv. This links exactly the files setup.py
+declares, so the venv has the same layout as `colcon build` or a wheel install gives.
+
+usage: python tools/link_ament_layout.py PREFIX
+"""
+
+from __future__ import annotations
+
+import os
+import runpy
+import sys
+from pathlib import Path
+
+
+def main(argv: list[str]) -> int:
+    """Link every data file of setup.py into PREFIX; returns the exit code."""
+    if len(argv) != 1:
+        print("usage: link_ament_layout.py PREFIX", file=sys.stderr)
+        return 2
+    prefix = Path(argv[0]).resolve()
+    repo = Path(__file__).resolve().parents[1]
+    os.chdir(repo)
+    namespace = runpy.run_path(str(repo / "setup.py"), run_name="ament_layout")
+    linked = 0
+    for destination, files in namespace["data_files"]():
+        target_dir = prefix / destination
+        target_dir.mkdir(parents=True, exist_ok=True)
+        for name in files:
+            source = repo / name
+            link = target_dir / source.name
+            if link.is_symlink() or link.exists():
+                link.unlink()
+            link.symlink_to(source)
+            linked += 1
+    print(f"link_ament_layout: {linked} files of setup.py's data_files linked into {prefix}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
