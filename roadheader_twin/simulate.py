@@ -22,6 +22,7 @@ from roadheader_twin.config import TwinConfig
 from roadheader_twin.errors import SimulationDivergedError
 from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
 from roadheader_twin.model.loads import LoadGenerator
+from roadheader_twin.model.rotor import Rotor, build_rotor
 from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
 
 FloatArray = npt.NDArray[np.float64]
@@ -64,12 +65,15 @@ class SimulationResult:
         return (state.first_index + len(state) - 1) * state.period if len(state) else 0.0
 
 
-def compile_kernel(config: TwinConfig) -> float:
-    """Run the kernel on a few steps so that compilation (or the cache load) is timed apart; returns s."""
+def compile_kernels(config: TwinConfig, rotor: Rotor) -> float:
+    """Run every compiled kernel on a tiny problem so that compilation (or the cache load) is timed apart.
+
+    Returns the seconds it took.
+    """
     start = time.perf_counter()
-    probe = LoadGenerator(config, seed=0, duration=4 * config.load.dt, random=False)
+    probe = LoadGenerator(config, seed=0, duration=4 * config.load.dt)
     with contextlib.suppress(SimulationDivergedError):  # compiled all the same; the run reports it
-        RotorIntegrator(config).feed(probe.next_block(probe.n_load))
+        RotorIntegrator(config, rotor).feed(probe.next_block(probe.n_load))
     return time.perf_counter() - start
 
 
@@ -86,11 +90,12 @@ def run(
     carries the error in `diverged`.
     """
     result = SimulationResult(config=config, seed=seed, duration=duration, random=random)
-    result.jit_s = compile_kernel(config)
+    rotor = build_rotor(config)
+    result.jit_s = compile_kernels(config, rotor)
     total = config.integrator.warmup + duration
     start = time.perf_counter()  # wall_s covers everything but compilation: load generation included
     generator = LoadGenerator(config, seed, total, random=random)
-    integrator = RotorIntegrator(config)
+    integrator = RotorIntegrator(config, rotor)
     sensor = VirtualAccelerometer(config.sensor, seed, integrator.output_period)
     while not generator.finished:
         loads = generator.next_block(LOAD_BLOCK_SAMPLES)

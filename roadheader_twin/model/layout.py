@@ -79,7 +79,10 @@ def tip_radius(z: FloatArray, r_tip: float, r_max: float, nose_length: float) ->
 
 
 def pick_layout(config: TwinConfig) -> PickLayout:
-    """38 picks = 19 lines x 2 helices 180 deg apart; helix pitch 25 deg (A-G1, A-G3); or a uniform pitch."""
+    """38 picks = 19 lines x 2 helices 180 deg apart; helix pitch 25 deg (A-G1, A-G3); or a uniform pitch.
+
+    Every line cuts (sump depth >= head length, A-G4).
+    """
     head = config.head
     line = np.arange(head.lines, dtype=np.float64)
     z_line = line * head.line_spacing

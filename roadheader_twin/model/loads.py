@@ -124,18 +124,21 @@ def _chi2_factors(
     xi2 = e2[0].copy()
     eta3 = e3[0].copy()
     cross = math.sqrt(1.0 - r_zy * r_zy)
+    r = rho[0, 0]
+    gain = math.sqrt(1.0 - r * r)
+    r2 = r * r
+    gain2 = math.sqrt(1.0 - r2 * r2)
     for n in range(n_load):
         for i in range(n_picks):
             if n > 0:
-                r = rho[n, i] if per_sample else rho[0, 0]
-                gain = math.sqrt(1.0 - r * r)
+                if per_sample:
+                    r = rho[n, i]
+                    gain = math.sqrt(1.0 - r * r)
+                    r2 = r * r
+                    gain2 = math.sqrt(1.0 - r2 * r2)
                 xi1[i] = gain * e1[n, i] + r * xi1[i]
                 xi2[i] = gain * e2[n, i] + r * xi2[i]
-                if eta3_ar1:
-                    r2 = r * r
-                    eta3[i] = math.sqrt(1.0 - r2 * r2) * e3[n, i] + r2 * eta3[i]
-                else:
-                    eta3[i] = e3[n, i]
+                eta3[i] = gain2 * e3[n, i] + r2 * eta3[i] if eta3_ar1 else e3[n, i]
             z_cp = xi1[i] * xi1[i] + xi2[i] * xi2[i] - 2.0
             out_z[n, i] = 1.0 + v_z * z_cp / 2.0
             y = 1.0 + v_y * (r_zy * z_cp / 2.0 + cross * eta3[i])

@@ -5,7 +5,8 @@ q = [x1, y1, phi1, x2, y2, phi2, xh, yh, phih] (eq 22, E-M9). In matrix form
 where K(t) holds k_b, k_t, k_h and the mesh stiffness k_gc(t) = k_gc [1 + eps_gc cos(z (w t + phi2))] (A-S2)
 (k_h optionally modulated the same way, A-S3), F_b the Hertz bearing forces on m1 and m2 (E-M7, A-B2), and
 F = [0, 0, Mbar, 0, 0, 0, Rb, Ra, -M] with the motor torque T1 = Mbar - c_m phi1' (A-T2; c_m sits in C) and
-the load torque entering as -M (E-M8).
+the load torque entering as -M (E-M8). The equations are solved in dimensional form (E-M11); T_1 is the only
+input torque (E-M10); no gravity and no axial DOF, R_c is computed but unused (A-N6).
 """
 
 from __future__ import annotations
@@ -117,7 +118,8 @@ def build_rotor(config: TwinConfig) -> Rotor:
     """Assemble M, C, K and the bearings; c1, c2 from the cage-averaged tangent at the mean load (A-D1)."""
     r = config.rotor
     model = load_model(config)
-    mass = np.array([r.m1, r.m1, r.I1, r.m2, r.m2, r.I2, r.mh, r.mh, r.Ih])
+    mass = np.array([r.m1, r.m1, r.I1, r.m2, r.m2, r.I2, r.mh, r.mh, r.Ih])  # E-M3, E-M6: m1 x1'', I2 phi2''
+
     stiffness = stiffness_matrix(r.kb, r.kt, r.kgc, r.kh)
     scale = config.bearings.kc_scale
     bearings = (make_bearing(config.bearings.b1, scale), make_bearing(config.bearings.b2, scale))

@@ -1,0 +1,113 @@
+"""Benchmark of `simulate`: steps/s and real-time factor on one core, compilation apart.
+
+Measures, for fp6 and fp10:
+  * the full model at the spec's dt = 25 us (A-N1), the 20 s default run (20.5 s simulated),
+  * the larger-step options (dt = 125 us and 250 us, every step recorded), with the head RMS
+    difference against the dt = 25 us run printed next to the speed,
+  * a plain-Python baseline of the same kernel (NUMBA_DISABLE_JIT=1) on a short run.
+wall time covers load generation, integration and the sensor model; compilation (or the cache load) and
+the one-off model assembly (static equilibrium for A-D1) are reported apart.
+
+usage: .venv/bin/python benchmarks/bench_simulate.py [--duration 20] [--repeat 3] [--python-duration 0.02]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from roadheader_twin.config import load_config
+from roadheader_twin.simulate import run, summary
+
+OPTIONS = {
+    "dt=25us (spec)": [],
+    "dt=125us": ["integrator.dt=1.25e-4", "integrator.output_every=1"],
+    "dt=250us": ["integrator.dt=2.5e-4", "integrator.output_every=1"],
+}
+HEAD = ("head.ax", "head.ay")
+
+
+def best_run(condition: str, overrides: list[str], duration: float, repeat: int) -> dict[str, float]:
+    """The fastest of `repeat` runs: wall, steps/s, real-time factor and the head RMS."""
+    config = load_config(condition, overrides)
+    best: dict[str, float] | None = None
+    for _ in range(repeat):
+        result = run(config, seed=1, duration=duration)
+        data = summary(result)
+        steps = round(data["simulated_s"] / config.integrator.dt)
+        entry = {
+            "wall_s": result.wall_s,
+            "jit_s": result.jit_s,
+            "steps_per_s": steps / result.wall_s,
+            "rtf": data["real_time_factor"],
+            **{name: data["channels"][name]["rms"] for name in HEAD},
+        }
+        if best is None or entry["wall_s"] < best["wall_s"]:
+            best = entry
+    assert best is not None
+    return best
+
+
+PYTHON_BASELINE = """
+import json, sys, time
+from roadheader_twin.config import load_config
+from roadheader_twin.simulate import run
+config = load_config(sys.argv[1], ["integrator.warmup=0"])
+result = run(config, seed=1, duration=float(sys.argv[2]))
+print(json.dumps({"wall_s": result.wall_s, "steps": round(float(sys.argv[2]) / config.integrator.dt)}))
+"""
+
+
+def python_baseline(condition: str, duration: float) -> dict[str, float]:
+    """The same kernel interpreted by CPython (NUMBA_DISABLE_JIT=1)."""
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    done = subprocess.run(
+        [sys.executable, "-c", PYTHON_BASELINE, condition, str(duration)],
+        env=env, capture_output=True, text=True, check=True,
+    )
+    data = json.loads(done.stdout)
+    return {"wall_s": data["wall_s"], "steps_per_s": data["steps"] / data["wall_s"],
+            "rtf": duration / data["wall_s"]}
+
+
+def main() -> int:
+    """Run the benchmark and print a Markdown table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=20.0)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--python-duration", type=float, default=0.02)
+    parser.add_argument("--json", type=Path, help="also write the figures here")
+    args = parser.parse_args()
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"Python {platform.python_version()}; {time.strftime('%Y-%m-%d %H:%M')}")
+    print(f"run: {args.duration:g} s analysed + 0.5 s warm-up, best of {args.repeat}\n")
+    print("| condition | option | steps/s | x real time | wall s | JIT s | head.ax RMS diff | head.ay RMS diff |")
+    print("|---|---|---|---|---|---|---|---|")
+    figures: dict[str, dict[str, dict[str, float]]] = {}
+    for condition in ("fp6", "fp10"):
+        figures[condition] = {}
+        reference: dict[str, float] | None = None
+        for label, overrides in OPTIONS.items():
+            entry = best_run(condition, overrides, args.duration, args.repeat)
+            reference = reference or entry
+            diffs = [100.0 * (entry[name] / reference[name] - 1.0) for name in HEAD]
+            figures[condition][label] = entry | {f"{n}_rms_diff_pct": d for n, d in zip(HEAD, diffs, strict=True)}
+            print(f"| {condition} | {label} | {entry['steps_per_s']:,.0f} | {entry['rtf']:.1f} | "
+                  f"{entry['wall_s']:.3f} | {entry['jit_s']:.2f} | {diffs[0]:+.3f} % | {diffs[1]:+.3f} % |")
+        base = python_baseline(condition, args.python_duration)
+        figures[condition]["plain Python"] = base
+        print(f"| {condition} | plain Python (NUMBA_DISABLE_JIT=1, {args.python_duration:g} s) | "
+              f"{base['steps_per_s']:,.0f} | {base['rtf']:.4f} | {base['wall_s']:.2f} | - | - | - |")
+    if args.json:
+        args.json.write_text(json.dumps(figures, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
