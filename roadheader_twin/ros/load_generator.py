@@ -1,0 +1,127 @@
+"""load_generator node: LoadGenerator.next_block(load_block_size) -> CuttingLoad (+ WrenchStamped mirror).
+
+Paced mode: block k (load_block_size x load.dt s of loads, 0.1 s by default) is published at wall time
+start + k * block duration / real_time_factor (steady clock, no drift). Fast mode: lock-step, at most
+`max_blocks_ahead` blocks published beyond the last RotorState seen (one RotorState answers each CuttingLoad).
+After the last block (warm-up + duration s of loads) it sends the end-of-run marker (an empty CuttingLoad).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from roadheader_twin_msgs.msg import CuttingLoad, RotorState
+
+from roadheader_twin import topics
+from roadheader_twin.blocks import LoadBlock
+from roadheader_twin.io.messages import cutting_load_fields, wrench_fields
+from roadheader_twin.model.loads import LoadGenerator
+from roadheader_twin.ros import qos
+from roadheader_twin.ros.common import POLL_S, TwinNode, run_node
+from roadheader_twin.ros.params import ParamSpec, positive
+from roadheader_twin.simulate import LOAD_BLOCK_SAMPLES
+
+NAME = "load_generator"
+
+
+def _at_least_one(value: Any) -> str | None:
+    return None if value >= 1 else "expected an integer >= 1"
+
+
+class LoadGeneratorNode(TwinNode):
+    """Publishes the run's cutting loads block by block."""
+
+    OWN_PARAMS = (
+        ParamSpec("load_block_size", LOAD_BLOCK_SAMPLES, "load samples per CuttingLoad message", _at_least_one),
+        ParamSpec("wrench_rate", 50.0, "Hz (sim time) of the WrenchStamped mirror", positive),
+        ParamSpec("max_blocks_ahead", 4, "fast mode: blocks published beyond the last RotorState", _at_least_one),
+    )
+
+    def __init__(self) -> None:
+        super().__init__(NAME)
+        s = self.settings
+        self.generator = LoadGenerator(s.config, s.seed, s.total_time, random=s.random)
+        self.block_size: int = s.node["load_block_size"]
+        self.block_wall_s = self.block_size * self.generator.period / s.real_time_factor
+        self.sent = 0  # CuttingLoad messages, the end-of-run marker included
+        self.answered = 0  # RotorState messages seen
+        self._paced_start: float | None = None
+        self.add_output(topics.CUTTING_LOAD, CuttingLoad, "block", 1)
+        self.add_output(topics.CUTTING_LOAD_WRENCH, WrenchStamped, "mirror", 0)
+        if self.fast:  # flow control: count the rotor's answers without deserialising them
+            self.create_subscription(
+                RotorState, topics.ROTOR_STATE, self._on_state, qos.profile("block", True), raw=True
+            )
+        self.create_timer(POLL_S, self.pump, clock=self.steady)
+
+    def _on_state(self, _raw: bytes) -> None:
+        self.answered += 1
+        self.pump()
+
+    def due(self) -> int:
+        """How many blocks may be published now (paced: by wall clock; fast: by the flow-control window)."""
+        if self.fast:
+            window: int = self.settings.node["max_blocks_ahead"]
+            return window - (self.sent - self.answered)
+        if self._paced_start is None:
+            self._paced_start = time.monotonic()
+        return int((time.monotonic() - self._paced_start) / self.block_wall_s) + 1 - self.sent
+
+    def pump(self) -> None:
+        """Publish the blocks that are due; after the last one, the marker; then end once it is answered."""
+        if self.done or not self.outputs_ready():
+            return
+        if self.ending:
+            if not self.fast or self.answered >= self.sent:
+                self.end_run()
+            return
+        for _ in range(max(self.due(), 0)):
+            if self.generator.finished:
+                self.send_marker()
+                return
+            self.send(self.generator.next_block(self.block_size))
+
+    def send(self, block: LoadBlock) -> None:
+        """Publish one load block and its wrench mirror samples."""
+        self.publish(topics.CUTTING_LOAD, CuttingLoad, cutting_load_fields(block))
+        for _, fields in wrench_fields(block, self.settings.node["wrench_rate"]):
+            self.publish(topics.CUTTING_LOAD_WRENCH, WrenchStamped, fields)
+        self.sent += 1
+        self.sim_time_s = (block.first_index + len(block) - 1) * block.period
+
+    def send_marker(self) -> None:
+        """The end-of-run marker: an empty CuttingLoad at the next load index."""
+        picks = self.generator.model.layout.n_picks
+        empty = np.empty(0)
+        factors = np.empty((0, picks), dtype=np.float32)
+        marker = LoadBlock(
+            self.generator.next_index, self.generator.period, empty, empty, empty, empty,
+            np.empty(0, dtype=np.uint16), factors, factors,
+        )  # fmt: skip
+        self.publish(topics.CUTTING_LOAD, CuttingLoad, cutting_load_fields(marker))
+        self.sent += 1
+        self.ending = True
+        self.get_logger().info(f"end of run after {self.generator.next_index} load samples")
+
+    def interrupt(self) -> None:
+        """SIGINT: stop producing, send the end-of-run marker."""
+        if not self.ending and self.outputs_ready():
+            self.send_marker()
+        super().interrupt()
+
+    def summary(self) -> dict[str, Any]:
+        """Base summary + load samples sent."""
+        return {**super().summary(), "load_samples": self.generator.next_index}
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script / `ros2 run roadheader_twin load_generator`."""
+    return run_node(LoadGeneratorNode, NAME, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,217 @@
+"""The nodes' ROS parameters: declared, read and validated in one place, for every node alike.
+
+Every node declares the common run parameters (`COMMON`), its own (`ParamSpec`s passed in by the node) and
+every value of the twin's configuration as `config.<section>.<key>` (e.g. `config.sensor.sample_rate`),
+defaulting to the value the chosen condition resolves to, so `ros2 param list/get` shows the effective
+configuration. All are read-only (they are read once at start-up) and dynamically typed, so the type check
+is ours and its message is one line naming the parameter:
+
+    parameter seed = 'abc': expected an integer
+
+The configuration is `roadheader_twin.config.load_config(condition, overrides)`, where the overrides are
+the `config.*` parameters that differ from the condition's value, then the `overrides` string array
+(`KEY=VALUE`, as `roadheader-twin --set`). A bad value there raises the config module's one-line
+ConfigError, re-raised as ParameterError naming the parameter. Both exit the node with code 2.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
+from rclpy.node import Node
+
+from roadheader_twin.config import SCHEMA, TwinConfig, load_config
+from roadheader_twin.errors import ConfigError, TwinError
+
+MODES = ("paced", "fast")
+CONFIG_PREFIX = "config."
+
+
+class ParameterError(TwinError):
+    """A node parameter has a wrong type or value (the node logs the one-line message and exits 2)."""
+
+    exit_code = 2
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One ROS parameter: name, default (its type is the expected type), description with unit, and an
+    optional check returning an error text (None when the value is fine)."""
+
+    name: str
+    default: Any
+    description: str
+    check: Callable[[Any], str | None] | None = None
+
+
+def positive(value: Any) -> str | None:
+    """Check: a finite number > 0."""
+    return None if math.isfinite(value) and value > 0 else "expected a number > 0"
+
+
+def non_negative(value: Any) -> str | None:
+    """Check: a finite number >= 0."""
+    return None if math.isfinite(value) and value >= 0 else "expected a number >= 0"
+
+
+def one_of(*choices: str) -> Callable[[Any], str | None]:
+    """Check: one of the given strings."""
+    return lambda value: None if value in choices else "expected one of " + ", ".join(choices)
+
+
+COMMON: tuple[ParamSpec, ...] = (
+    ParamSpec("condition", "fp6", "fp6, fp10 or an overlay YAML file on config/xtr260.yaml"),
+    ParamSpec("overrides", [], "configuration overrides KEY=VALUE, as roadheader-twin --set (string array)"),
+    ParamSpec("seed", 1, "random seed of the pick loads and the sensor noise (A-N5)", non_negative),
+    ParamSpec("duration", 20.0, "analysed sim time in s; the run is integrator.warmup + duration", positive),
+    ParamSpec("random", True, "random pick loads (false: the mean loads)"),
+    ParamSpec("mode", "paced", "paced: sim time at real_time_factor x wall clock; fast: lock-step", one_of(*MODES)),
+    ParamSpec("real_time_factor", 1.0, "paced mode: sim s per wall s", positive),
+    ParamSpec(
+        "extra_subscribers",
+        0,
+        "matched subscriptions each output topic needs beyond the pipeline's own before the first block "
+        "(1 for a recorder)",
+        non_negative,
+    ),
+    ParamSpec("wait_timeout", 0.0, "s to wait for those subscribers; 0 waits for ever", non_negative),
+    ParamSpec("ack_timeout", 10.0, "s to wait at the end for reliable subscribers to acknowledge", non_negative),
+    ParamSpec("linger", 0.3, "s to keep running after the last best-effort message", non_negative),
+    ParamSpec("summary_file", "", "JSON file written at exit: messages per topic, sim time, lost samples"),
+)
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    """The validated parameters of one node."""
+
+    condition: str
+    overrides: tuple[str, ...]
+    seed: int
+    duration: float  # s, analysed
+    random: bool
+    mode: str
+    real_time_factor: float
+    extra_subscribers: int
+    wait_timeout: float  # s, 0 = for ever
+    ack_timeout: float  # s
+    linger: float  # s
+    summary_file: str
+    config: TwinConfig
+    node: dict[str, Any] = field(default_factory=dict)  # the node's own parameters by name
+
+    @property
+    def fast(self) -> bool:
+        """True in lock-step (fast) mode."""
+        return self.mode == "fast"
+
+    @property
+    def total_time(self) -> float:
+        """Simulated time of the run in s: warm-up (A-N5) + duration."""
+        return self.config.integrator.warmup + self.duration
+
+
+def _type_name(kind: type) -> str:
+    return {bool: "true or false", int: "an integer", float: "a number", str: "a string", list: "a string array"}[kind]
+
+
+def coerce(spec: ParamSpec, value: Any) -> Any:
+    """`value` as the type of spec.default (int accepted for float, empty/unset array as []), checked."""
+    kind = type(spec.default)
+    where = f"parameter {spec.name} = {value!r}"
+    if value is None:  # declared but not set (e.g. `overrides: []` in a params file)
+        value = spec.default
+    if kind is list:
+        if isinstance(value, str) or not isinstance(value, Sequence | bytes):
+            raise ParameterError(f"{where}: expected {_type_name(kind)}")
+        value = list(value)
+        if any(not isinstance(v, str) for v in value):
+            raise ParameterError(f"{where}: expected {_type_name(kind)}")
+    elif kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    elif type(value) is not kind:
+        raise ParameterError(f"{where}: expected {_type_name(kind)}")
+    problem = spec.check(value) if spec.check is not None else None
+    if problem is not None:
+        raise ParameterError(f"{where}: {problem}")
+    return value
+
+
+def _declare(node: Node, name: str, default: Any, description: str) -> Any:
+    descriptor = ParameterDescriptor(description=description, dynamic_typing=True, read_only=True)
+    return node.declare_parameter(name, default, descriptor).value
+
+
+def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
+    """Declare and validate every parameter of `node`; raises ParameterError with one line."""
+    values = {spec.name: coerce(spec, _declare(node, spec.name, spec.default, spec.description)) for spec in COMMON}
+    mine = {spec.name: coerce(spec, _declare(node, spec.name, spec.default, spec.description)) for spec in own}
+    overrides = tuple(values["overrides"])
+    try:
+        base = load_config(values["condition"], overrides)
+    except ConfigError as error:
+        raise ParameterError(f"parameter condition/overrides: {error}") from None
+    flat = _flat_config(base)
+    changed = []
+    for key, default in flat.items():
+        value = _declare(
+            node, CONFIG_PREFIX + key, default, f"configuration value {key} in {SCHEMA[key][1].metadata['unit']}"
+        )
+        if value is not None and value != default:
+            changed.append(f"{key}={_yaml_scalar(value)}")
+    config = base
+    if changed:
+        try:
+            config = load_config(values["condition"], [*changed, *overrides])
+        except ConfigError as error:
+            raise ParameterError(_config_param_message(str(error), changed)) from None
+    return NodeSettings(
+        condition=values["condition"],
+        overrides=overrides,
+        seed=values["seed"],
+        duration=values["duration"],
+        random=values["random"],
+        mode=values["mode"],
+        real_time_factor=values["real_time_factor"],
+        extra_subscribers=values["extra_subscribers"],
+        wait_timeout=values["wait_timeout"],
+        ack_timeout=values["ack_timeout"],
+        linger=values["linger"],
+        summary_file=values["summary_file"],
+        config=config,
+        node=mine,
+    )
+
+
+def _flat_config(config: TwinConfig) -> dict[str, Any]:
+    """Dotted key -> value of every configuration leaf ('auto' for an automatic alpha)."""
+    data = config.to_dict()
+    flat: dict[str, Any] = {}
+    for key in SCHEMA:
+        value: Any = data
+        for part in key.split("."):
+            value = value[part]
+        flat[key] = value
+    return flat
+
+
+def _yaml_scalar(value: Any) -> str:
+    """A parameter value as the YAML text of a KEY=VALUE override (repr keeps floats exact)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _config_param_message(message: str, changed: Sequence[str]) -> str:
+    """A ConfigError about a `config.*` parameter, reworded to name the parameter."""
+    for text in changed:
+        prefix = f"--set {text}: "
+        if message.startswith(prefix):
+            return f"parameter {CONFIG_PREFIX}{message.removeprefix(prefix)}"
+    return f"parameters {CONFIG_PREFIX}* / overrides: {message}"

@@ -1,0 +1,126 @@
+"""rotor_simulator node: CuttingLoad -> RotorIntegrator.feed -> RotorState (+ /clock, the sim time).
+
+One RotorState answers each CuttingLoad (it may hold no sample; the load generator's fast-mode flow control
+counts them). /clock: one tick every 1 / clock_rate s of sim time that the states have reached; in fast mode
+published as soon as computed, in paced mode released by a steady wall-clock timer at start + t_sim /
+real_time_factor, so sim time advances smoothly rather than in 0.1 s steps.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import deque
+from typing import Any
+
+from roadheader_twin_msgs.msg import CuttingLoad, RotorState
+from rosgraph_msgs.msg import Clock
+
+from roadheader_twin import topics
+from roadheader_twin.blocks import LoadBlock, StateBlock
+from roadheader_twin.errors import SimulationDivergedError
+from roadheader_twin.io.messages import clock_fields, load_block_from_msg, rotor_state_fields
+from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
+from roadheader_twin.ros.common import POLL_S, BlockStage, StageFailedError, run_node
+from roadheader_twin.ros.params import ParamSpec, positive
+
+NAME = "rotor_simulator"
+
+
+class RotorSimulatorNode(BlockStage):
+    """Integrates the rotor over the received load blocks."""
+
+    OWN_PARAMS = (ParamSpec("clock_rate", 100.0, "Hz (sim time) of /clock ticks", positive),)
+
+    def __init__(self) -> None:
+        super().__init__(NAME, topics.CUTTING_LOAD, CuttingLoad, load_block_from_msg)
+        self.integrator = RotorIntegrator(self.settings.config)
+        self.tick_ns = round(1e9 / self.settings.node["clock_rate"])
+        self._next_tick = 0  # index of the next /clock tick
+        self._ticks: deque[int] = deque()  # computed, not yet published tick times in ns (paced mode)
+        self._clock_start: float | None = None
+        self._clock_done = False
+        self._next_out = 0  # index of the next rotor output sample
+        self.add_output(topics.ROTOR_STATE, RotorState, "block", 2 if self.fast else 1)
+        self.add_output(topics.CLOCK, Clock, "clock", 0)
+        if not self.fast:
+            self.create_timer(POLL_S, self._release_ticks, clock=self.steady)
+
+    def process(self, block: LoadBlock) -> None:
+        """Integrate one load block and publish its states (the partial block, then the error, if it diverges)."""
+        if abs(block.period - self.integrator.config.load.dt) > 1e-15:
+            raise StageFailedError(
+                f"{self.input_topic}: sample_period {block.period:g} s, this node's load.dt is "
+                f"{self.integrator.config.load.dt:g} s (same condition/overrides on every node?)"
+            )
+        try:
+            states = self.integrator.feed(block)
+        except SimulationDivergedError as error:
+            partial = getattr(error, "partial", None)
+            self.emit(partial if partial is not None else self._empty())
+            self.fail(error)
+            self.ending = True
+            self.finish(self._next_out)
+            self.end_run()
+            return
+        self.emit(states)
+
+    def emit(self, states: StateBlock) -> None:
+        """Publish a RotorState and queue the /clock ticks the states reached."""
+        self.publish(topics.ROTOR_STATE, RotorState, rotor_state_fields(states))
+        self._next_out = states.first_index + len(states)
+        if len(states) == 0:
+            return
+        self.sim_time_s = (states.first_index + len(states) - 1) * states.period
+        reached_ns = round(self.sim_time_s * 1e9)
+        while self._next_tick * self.tick_ns <= reached_ns:
+            self._ticks.append(self._next_tick * self.tick_ns)
+            self._next_tick += 1
+        if self.fast:
+            while self._ticks:
+                self.publish(topics.CLOCK, Clock, clock_fields(self._ticks.popleft()))
+
+    def _release_ticks(self) -> None:
+        """Paced mode: publish the ticks whose wall time has come; end the run once drained."""
+        if self._ticks and self._clock_start is None:
+            self._clock_start = time.monotonic()
+        if self._clock_start is not None:
+            now_ns = (time.monotonic() - self._clock_start) * self.settings.real_time_factor * 1e9
+            while self._ticks and self._ticks[0] <= now_ns:
+                self.publish(topics.CLOCK, Clock, clock_fields(self._ticks.popleft()))
+        if self._clock_done and not self._ticks and not self.done:
+            self.end_run()
+
+    def finish(self, next_index: int) -> None:
+        """Forward the end-of-run marker (an empty RotorState at the next output index)."""
+        self.publish(topics.ROTOR_STATE, RotorState, rotor_state_fields(self._empty()))
+        self.get_logger().info(f"end of run at sim time {self.sim_time_s:.4f} s")
+
+    def end_run(self) -> None:
+        """Paced mode: let the pending /clock ticks drain at their pace first (the timer ends the run)."""
+        if not self.fast and self._ticks and not self._clock_done:
+            self._clock_done = True
+            return
+        super().end_run()
+
+    def interrupt(self) -> None:
+        """SIGINT: publish the pending ticks at once, then end."""
+        while self._ticks:
+            self.publish(topics.CLOCK, Clock, clock_fields(self._ticks.popleft()))
+        super().interrupt()
+
+    def _empty(self) -> StateBlock:
+        return concatenate_states([], self.integrator.output_period, self._next_out)
+
+    def summary(self) -> dict[str, Any]:
+        """Base summary + load samples received and states published."""
+        return {**super().summary(), "load_samples": self.received}
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script / `ros2 run roadheader_twin rotor_simulator`."""
+    return run_node(RotorSimulatorNode, NAME, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

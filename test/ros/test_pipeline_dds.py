@@ -1,0 +1,145 @@
+"""The three node processes over real DDS in fast mode reproduce `roadheader_twin.simulate.run` exactly.
+
+One run of the pipeline (1.5 s + 0.5 s warm-up, fp6, seed 3) is shared by the tests of this module: a
+collector in the test process subscribes to every topic (each node waits for it: extra_subscribers=1), and
+what it received is compared bit for bit with the offline driver and the offline sensor model.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import dds_helpers
+import pipeline_helpers
+import pytest
+
+from roadheader_twin import topics
+from roadheader_twin.blocks import SensorBlock, StateBlock
+from roadheader_twin.config import load_config
+from roadheader_twin.io.bag_reader import concat_blocks
+from roadheader_twin.io.messages import (
+    imu_fields,
+    load_block_from_msg,
+    sensor_block_from_msg,
+    state_block_from_msg,
+    wrench_fields,
+)
+from roadheader_twin.model.integrator import concatenate_states
+from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
+from roadheader_twin.simulate import SimulationResult, run
+
+pytestmark = pytest.mark.dds
+
+DURATION = 1.5  # s analysed (+ 0.5 s warm-up)
+SEED = 3
+
+
+@pytest.fixture(scope="module")
+def fast_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """The pipeline run once in fast mode, everything the collector saw, the node summaries."""
+    dds_helpers.ensure_interfaces_built()
+    out = tmp_path_factory.mktemp("fast")
+    domain = dds_helpers.private_domain_id()
+    params = {"mode": "fast", "duration": DURATION, "seed": SEED, "extra_subscribers": 1, "wait_timeout": 60.0}
+    with pipeline_helpers.collector(domain, list(pipeline_helpers.TOPIC_TYPES), fast=True) as c:
+        results = pipeline_helpers.run_pipeline(domain, params, out)
+        dds_helpers.wait_until(lambda: True, 0.1, "settle")
+        messages = {topic: [m for _, m in items] for topic, items in c.messages.items()}
+    summaries = {n: json.loads(Path(out, f"{n}.json").read_text()) for n in pipeline_helpers.NODES}
+    return {"results": results, "messages": messages, "summaries": summaries}
+
+
+@pytest.fixture(scope="module")
+def offline() -> SimulationResult:
+    """`roadheader-twin simulate` of the same condition, seed and duration."""
+    return run(load_config("fp6"), SEED, DURATION)
+
+
+def test_nodes_exit_cleanly(fast_run: dict[str, Any]) -> None:
+    """Every node ends by itself with exit code 0 after the end-of-run marker."""
+    for node, (code, output) in fast_run["results"].items():
+        assert code == 0, f"{node} exited {code}:\n{output}"
+        assert "end of run" in output, output
+
+
+def test_rotor_states_bit_identical(fast_run: dict[str, Any], offline: SimulationResult) -> None:
+    """q, qd, qdd (and bearing forces, head loads, Newton iterations) equal run()'s to the last bit."""
+    blocks = [state_block_from_msg(m) for m in fast_run["messages"][topics.ROTOR_STATE]]
+    assert len(blocks[-1]) == 0, "the last RotorState is the end-of-run marker"
+    ros: StateBlock = concat_blocks([b for b in blocks if len(b)])
+    ref = offline.state()
+    assert len(ros) == len(ref) == 20001
+    for name in ("q", "qd", "qdd", "bearing_force", "head_load", "newton_iterations"):
+        a, b = getattr(ros, name), getattr(ref, name)
+        assert a.dtype == b.dtype and a.shape == b.shape, name
+        assert a.tobytes() == b.tobytes(), f"{name} differs"
+
+
+def test_one_block_per_message(fast_run: dict[str, Any], offline: SimulationResult) -> None:
+    """The nodes cut the run as the offline driver does: same blocks, one per message, plus a marker."""
+    loads = [load_block_from_msg(m) for m in fast_run["messages"][topics.CUTTING_LOAD]]
+    assert [len(b) for b in loads] == [len(b) for b in offline.loads] + [0]
+    for got, ref in zip(loads, offline.loads, strict=False):
+        assert got.first_index == ref.first_index
+        assert got.z_factor.tobytes() == ref.z_factor.tobytes()
+        assert got.m.tobytes() == ref.m.tobytes()
+    states = [state_block_from_msg(m) for m in fast_run["messages"][topics.ROTOR_STATE]]
+    assert [len(b) for b in states] == [len(b) for b in offline.states] + [0]
+
+
+def test_sensor_samples_identical(fast_run: dict[str, Any], offline: SimulationResult) -> None:
+    """AccelerationBlocks equal the offline VirtualAccelerometer applied to the received states, and run()'s."""
+    blocks = [sensor_block_from_msg(m) for m in fast_run["messages"][topics.ACCELERATION]]
+    assert len(blocks[-1]) == 0, "the last AccelerationBlock is the end-of-run marker"
+    ros: SensorBlock = concat_blocks([b for b in blocks if len(b)])
+    states = [state_block_from_msg(m) for m in fast_run["messages"][topics.ROTOR_STATE]]
+    config = load_config("fp6")
+    sensor = VirtualAccelerometer(config.sensor, SEED, config.integrator.dt * config.integrator.output_every)
+    replay: list[SensorBlock] = []
+    for block in states:
+        replay.extend(sensor.feed(block))
+    replay.extend(sensor.flush())
+    assert [len(b) for b in blocks[:-1]] == [len(b) for b in replay] == [len(b) for b in offline.sensor]
+    assert ros.data.tobytes() == concatenate_sensor(replay).data.tobytes()
+    assert ros.data.tobytes() == concatenate_sensor(offline.sensor).data.tobytes()
+    assert ros.channels == offline.sensor[0].channels
+    assert ros.sample_rate == 2048.0
+
+
+def test_mirrors_match_blocks(fast_run: dict[str, Any], offline: SimulationResult) -> None:
+    """WrenchStamped and Imu mirrors carry exactly the decimated samples of the blocks, in the REP 103 frames."""
+    wrench = fast_run["messages"][topics.CUTTING_LOAD_WRENCH]
+    expected = [f for b in offline.loads for _, f in wrench_fields(b, 50.0)]
+    assert len(wrench) == len(expected)
+    assert [w.wrench.force.y for w in wrench] == [f["wrench"]["force"]["y"] for f in expected]
+    for point, frame in (("head", "cutting_head"), ("spindle2", "spindle_front"), ("spindle1", "spindle_rear")):
+        imu = fast_run["messages"][topics.imu_topic(point)]
+        ref = [f for b in offline.sensor for p, _, f in imu_fields(b, 50.0) if p == point]
+        assert len(imu) == len(ref) > 0
+        assert {m.header.frame_id for m in imu} == {frame}
+        assert [m.linear_acceleration.x for m in imu] == [f["linear_acceleration"]["x"] for f in ref]
+        assert imu[0].orientation_covariance[0] == -1.0
+
+
+def test_clock_is_sim_time(fast_run: dict[str, Any]) -> None:
+    """/clock ticks every 10 ms of sim time from 0 to the last state (2.0 s), in order."""
+    ticks = [m.clock.sec * 10**9 + m.clock.nanosec for m in fast_run["messages"][topics.CLOCK]]
+    assert ticks == [k * 10_000_000 for k in range(201)]
+
+
+def test_summaries(fast_run: dict[str, Any]) -> None:
+    """The nodes' summary files count what the collector received, with no lost sample."""
+    messages = fast_run["messages"]
+    for node, summary in fast_run["summaries"].items():
+        assert summary["lost_samples"] == 0, node
+        for topic, count in summary["published"].items():
+            assert count == len(messages[topic]), (node, topic)
+    assert fast_run["summaries"]["rotor_simulator"]["sim_time_s"] == pytest.approx(2.0)
+
+
+def test_concatenate_empty_marker_is_harmless() -> None:
+    """An end-of-run marker (empty block at the next index) joins a record without changing it."""
+    empty = concatenate_states([], 1e-4, 5)
+    assert len(empty) == 0 and empty.first_index == 5
