@@ -27,6 +27,7 @@ from roadheader_twin.simulate import run, summary
 
 OPTIONS = {
     "dt=25us (spec)": [],
+    "step_control=period_error (1 %)": ["integrator.step_control=period_error"],
     "dt=125us": ["integrator.dt=1.25e-4", "integrator.output_every=1"],
     "dt=250us": ["integrator.dt=2.5e-4", "integrator.output_every=1"],
 }
@@ -40,7 +41,7 @@ def best_run(condition: str, overrides: list[str], duration: float, repeat: int)
     for _ in range(repeat):
         result = run(config, seed=1, duration=duration)
         data = summary(result)
-        steps = round(data["simulated_s"] / config.integrator.dt)
+        steps = round(data["simulated_s"] / result.config.integrator.dt)
         entry = {
             "wall_s": result.wall_s,
             "jit_s": result.jit_s,

@@ -76,6 +76,10 @@ integrator:
   output_every: 4        # steps between recorded samples (4 x 25 us = 10 kHz) [A-N7]
   warmup: 0.5            # s simulated before the analysed record and discarded [A-N5]
   max_displacement: 0.01 # m, a lateral displacement beyond this is non-physical: the run stops
+  step_control: fixed    # fixed: dt as set | period_error: the largest load.dt/k keeping the period error
+                         # (w dt)^2/12 of every linearised mode below control_band_hz under period_error
+  period_error: 0.01     # -, bound of the relative period error with step_control: period_error
+  control_band_hz: 400.0 # Hz, modes that must be resolved to period_error (the head and spindle modes)
 
 sensor:
   sample_rate: 2048.0    # Hz, SCADAS-like acquisition rate

@@ -141,6 +141,9 @@ class IntegratorConfig:
     output_every: int = spec("-", 1, 10000, tag="A-N7")
     warmup: float = spec("s", 0, 100, tag="A-N5")
     max_displacement: float = spec("m", 0, 1, lo_open=True)
+    step_control: str = spec(choices=("fixed", "period_error"))
+    period_error: float = spec("-", 0, 0.5, lo_open=True)
+    control_band_hz: float = spec("Hz", 0, 1e5, lo_open=True)
 
 
 @dataclass(frozen=True)

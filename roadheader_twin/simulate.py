@@ -23,6 +23,7 @@ from roadheader_twin.errors import SimulationDivergedError
 from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
 from roadheader_twin.model.loads import LoadGenerator
 from roadheader_twin.model.rotor import Rotor, build_rotor
+from roadheader_twin.model.step_control import resolve_step
 from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
 
 FloatArray = npt.NDArray[np.float64]
@@ -89,8 +90,9 @@ def run(
     A diverging run stops at the failing step: the result keeps everything computed until then and
     carries the error in `diverged`.
     """
-    result = SimulationResult(config=config, seed=seed, duration=duration, random=random)
     rotor = build_rotor(config)
+    config = resolve_step(config, rotor)
+    result = SimulationResult(config=config, seed=seed, duration=duration, random=random)
     result.jit_s = compile_kernels(config, rotor)
     total = config.integrator.warmup + duration
     start = time.perf_counter()  # wall_s covers everything but compilation: load generation included
