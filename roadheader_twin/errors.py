@@ -15,26 +15,23 @@ class ConfigError(TwinError):
     exit_code = 2
 
 
-class DataFormatError(TwinError):
+class PathError(TwinError):
+    """Something is wrong with a file or folder: the message names it and says what."""
+
+    exit_code = 2
+
+    def __init__(self, path: object, what: str) -> None:
+        super().__init__(f"{path}: {what}")
+        self.path = path
+        self.what = what
+
+
+class DataFormatError(PathError):
     """A measurement file (UFF, Test.Lab .mat, CSV) is missing, corrupt, truncated or unsupported."""
 
-    exit_code = 2
 
-    def __init__(self, path: object, what: str) -> None:
-        super().__init__(f"{path}: {what}")
-        self.path = path
-        self.what = what
-
-
-class BagError(TwinError):
+class BagError(PathError):
     """A bag directory or MCAP file is missing, corrupt or truncated."""
-
-    exit_code = 2
-
-    def __init__(self, path: object, what: str) -> None:
-        super().__init__(f"{path}: {what}")
-        self.path = path
-        self.what = what
 
 
 class SimulationDivergedError(TwinError):

@@ -9,22 +9,6 @@ from pathlib import Path
 from roadheader_twin.commands.common import add_config_options, positive_float
 
 
-def _add_config_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--condition",
-        default="fp6",
-        help="fp6, fp10 or an overlay YAML file on config/xtr260.yaml (default fp6)",
-    )
-    parser.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one configuration value, e.g. load.V_Z=0.4 (repeatable)",
-    )
-
-
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline simulation: time series, summary.json and a bag in --out."""
     from roadheader_twin.config import load_config
