@@ -2,4 +2,4 @@
 
 from __future__ import annotations
 
-COMMAND_MODULES = ("roadheader_twin.commands.simulate",)
+COMMAND_MODULES = ("roadheader_twin.commands.simulate", "roadheader_twin.commands.up")

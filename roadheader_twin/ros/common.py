@@ -18,6 +18,7 @@ A gap in an input's sample index (a lost block) is fatal: the core objects canno
 from __future__ import annotations
 
 import json
+import signal
 import time
 from collections import deque
 from collections.abc import Callable
@@ -126,8 +127,7 @@ class TwinNode(Node):
             left = max(deadline - time.monotonic(), 0.0)
             if not publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
                 self.get_logger().warning(f"{topic}: not every subscriber acknowledged within ack_timeout")
-        if any(p.qos_profile.reliability != ReliabilityPolicy.RELIABLE for p in self._pubs.values()):
-            time.sleep(self.settings.linger)
+        time.sleep(self.settings.linger)  # best-effort subscribers get no acknowledgement to wait for
         self.write_summary()
         self.done = True
 
@@ -255,6 +255,7 @@ class BlockStage(TwinNode):
 
 def run_node(node_class: Callable[[], TwinNode], name: str, args: list[str] | None = None) -> int:
     """main() of a node: init, spin until the run ends, shut down; the exit code (2: bad parameter)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with SIGINT ignored (`cmd &`)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)  # SIGINT -> KeyboardInterrupt
     node: TwinNode | None = None
     try:

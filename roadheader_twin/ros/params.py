@@ -80,7 +80,9 @@ COMMON: tuple[ParamSpec, ...] = (
     ),
     ParamSpec("wait_timeout", 0.0, "s to wait for those subscribers; 0 waits for ever", non_negative),
     ParamSpec("ack_timeout", 10.0, "s to wait at the end for reliable subscribers to acknowledge", non_negative),
-    ParamSpec("linger", 0.3, "s to keep running after the last best-effort message", non_negative),
+    ParamSpec(
+        "linger", 0.3, "s to keep running after the acknowledgements (for best-effort subscribers)", non_negative
+    ),
     ParamSpec("summary_file", "", "JSON file written at exit: messages per topic, sim time, lost samples"),
 )
 

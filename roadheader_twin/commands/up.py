@@ -1,0 +1,47 @@
+"""`roadheader-twin up`: the ROS 2 twin's nodes as supervised processes (roadheader_twin.ros.bringup)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from roadheader_twin.commands.common import add_config_options, positive_float
+
+
+def cmd_up(args: argparse.Namespace) -> int:
+    """Start the nodes, supervise them until the run ends (or Ctrl-C), print the run report."""
+    from roadheader_twin.ros.bringup import BringupOptions, run_bringup
+
+    options = BringupOptions(
+        condition=args.condition,
+        duration=args.duration,
+        seed=args.seed,
+        mode=args.mode,
+        overrides=list(args.overrides),
+        random=not args.no_random,
+        record_dir=Path(args.record) if args.record else None,
+        log_dir=Path(args.log_dir) if args.log_dir else None,
+        domain_id=args.domain_id,
+    )
+    return run_bringup(options).exit_code
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the `up` subcommand."""
+    up = sub.add_parser("up", help="run the ROS 2 twin: load_generator, rotor_simulator, virtual_accelerometer")
+    add_config_options(up)
+    up.add_argument("--duration", type=positive_float, default=20.0, help="analysed sim time in s (default 20)")
+    up.add_argument("--seed", type=int, default=1, help="random seed (A-N5, default 1)")
+    up.add_argument(
+        "--mode",
+        choices=("paced", "fast"),
+        default="paced",
+        help="paced: sim time at 1.0x wall clock; fast: lock-step, as fast as possible (default paced)",
+    )
+    up.add_argument("--record", metavar="DIR", help="also record every twin topic into DIR/bag (logs in DIR/logs)")
+    up.add_argument("--log-dir", metavar="DIR", help="node logs and summaries (default DIR/logs or a temp dir)")
+    up.add_argument(
+        "--domain-id", type=int, help="ROS_DOMAIN_ID of the nodes (default: inherited, else 1 + pid %% 101)"
+    )
+    up.add_argument("--no-random", action="store_true", help="drive with the mean pick loads")
+    up.set_defaults(handler=cmd_up)

@@ -1,0 +1,354 @@
+"""`roadheader-twin up`: start the twin's nodes as separate processes, supervise them, stop them cleanly.
+
+Order: the recorder first (with --record; the producers start once it has written its ready file), then the
+virtual accelerometer, the rotor simulator and the load generator. Every node runs in its own session and
+process group (`python -m roadheader_twin.ros.<node> --ros-args --params-file ...`), on the inherited
+ROS_DOMAIN_ID (or a private one, 1 + pid % 101, when none is set), with ROS_AUTOMATIC_DISCOVERY_RANGE=
+LOCALHOST and the twin's Fast DDS profile unless those are set. Each node's output goes to
+<log_dir>/<node>.log; its summary to <log_dir>/<node>.json. With --record every node waits for one extra
+subscriber (the recorder) on each of its topics before it publishes, so the bag misses nothing.
+
+The run ends by itself: the load generator sends the end-of-run marker after warm-up + duration, each node
+flushes and exits 0, then the recorder is stopped last (SIGINT: the bag is finalised). A node that exits
+with another code stops the run: its code and the tail of its log are reported. Ctrl-C (or SIGTERM) sends
+SIGINT to the load generator, which ends the run early the same way; whatever is still running after
+`drain_timeout` s gets SIGINT, then SIGTERM, then SIGKILL, by process group. Children also get SIGKILL if
+this process dies (PR_SET_PDEATHSIG), so nothing is left behind.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from roadheader_twin.config import load_config
+
+PRODUCERS = ("virtual_accelerometer", "rotor_simulator", "load_generator")  # start order: downstream first
+RECORDER = "recorder"
+READY_FILE = ".recorder_ready"  # written by the recorder node into its out_dir
+RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"  # marks every process of one bring-up (tests look for it in /proc)
+FASTDDS_XML = "fastdds_twin.xml"
+_PR_SET_PDEATHSIG = 1
+
+
+@dataclass
+class BringupOptions:
+    """What `roadheader-twin up` runs. Times in s."""
+
+    condition: str = "fp6"
+    duration: float = 20.0
+    seed: int = 1
+    mode: str = "paced"
+    overrides: list[str] = field(default_factory=list)
+    random: bool = True
+    record_dir: Path | None = None
+    log_dir: Path | None = None
+    domain_id: int | None = None
+    drain_timeout: float = 10.0  # s for the nodes to end by themselves after Ctrl-C or a failure
+    stop_timeout: float = 5.0  # s per escalation step (SIGINT, SIGTERM, SIGKILL)
+    ready_timeout: float = 60.0  # s for the recorder's ready file / the nodes' subscribers
+
+
+@dataclass
+class NodeProcess:
+    """One supervised node process."""
+
+    name: str
+    proc: subprocess.Popen[bytes]
+    log: Path
+    summary: Path
+
+    def tail(self, lines: int = 15) -> str:
+        """The last lines of the node's log."""
+        try:
+            text = self.log.read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            return ""
+        return "\n".join(text.splitlines()[-lines:])
+
+
+@dataclass
+class RunReport:
+    """What a bring-up did."""
+
+    exit_code: int = 0
+    interrupted: bool = False
+    failures: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+    stream_wall_s: float = 0.0
+    sim_time_s: float = 0.0
+    published: dict[str, int] = field(default_factory=dict)
+    recorded: dict[str, int] = field(default_factory=dict)
+    lost_samples: int = 0
+    samples_per_channel: int = 0
+    log_dir: str = ""
+    domain_id: int = 0
+
+    @property
+    def real_time_factor(self) -> float:
+        """Sim time reached / wall time from the first block published to the last."""
+        return self.sim_time_s / self.stream_wall_s if self.stream_wall_s > 0 else float("nan")
+
+    def lines(self) -> list[str]:
+        """The short run report printed at the end."""
+        state = "interrupted" if self.interrupted else ("failed" if self.failures else "complete")
+        out = [
+            f"run {state}: sim time {self.sim_time_s:.3f} s in {self.wall_s:.2f} s wall "
+            f"(streaming {self.stream_wall_s:.2f} s, {self.real_time_factor:.2f}x real time), "
+            f"lost samples {self.lost_samples}, ROS_DOMAIN_ID={self.domain_id}",
+            f"  {'topic':40s} {'published':>10s}" + (f" {'recorded':>10s}" if self.recorded else ""),
+        ]
+        for topic, count in sorted(self.published.items()):
+            rec = f" {self.recorded.get(topic, 0):10d}" if self.recorded else ""
+            out.append(f"  {topic:40s} {count:10d}{rec}")
+        out += [f"  FAILED: {f}" for f in self.failures]
+        out.append(f"  logs: {self.log_dir}")
+        return out
+
+
+def _pdeathsig() -> None:  # runs in the child between fork and exec
+    with suppress(OSError, AttributeError):
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+def node_env(options: BringupOptions, run_id: str) -> tuple[dict[str, str], int]:
+    """Environment of the node processes and the domain id they use."""
+    env = dict(os.environ)
+    if options.domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(options.domain_id)
+    elif not env.get("ROS_DOMAIN_ID"):
+        env["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 101)
+    if not env.get("ROS_LOCALHOST_ONLY"):
+        env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    xml = Path(__file__).resolve().parents[2] / "config" / FASTDDS_XML
+    if not xml.is_file():
+        xml = Path(sys.prefix) / "share" / "roadheader_twin" / "config" / FASTDDS_XML
+    if xml.is_file():
+        env.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", str(xml))
+    env["PYTHONUNBUFFERED"] = "1"
+    env[RUN_ID_ENV] = run_id
+    return env, int(env["ROS_DOMAIN_ID"])
+
+
+def params_document(options: BringupOptions, log_dir: Path) -> dict[str, Any]:
+    """The ROS params file of the run: shared run parameters for every node, a summary file per node."""
+    shared = {
+        "condition": options.condition,
+        "seed": options.seed,
+        "duration": float(options.duration),
+        "random": options.random,
+        "mode": options.mode,
+        "overrides": list(options.overrides),
+        "extra_subscribers": 1 if options.record_dir is not None else 0,
+        "wait_timeout": float(options.ready_timeout),
+    }
+    doc: dict[str, Any] = {"/**": {"ros__parameters": shared}}
+    for node in PRODUCERS:
+        doc[node] = {"ros__parameters": {"summary_file": str(log_dir / f"{node}.json")}}
+    return doc
+
+
+class Supervisor:
+    """Starts, watches and stops the node processes of one run."""
+
+    def __init__(self, options: BringupOptions, log_dir: Path, echo: Callable[[str], None]) -> None:
+        self.options = options
+        self.log_dir = log_dir
+        self.echo = echo
+        self.run_id = f"{os.getpid()}-{time.time_ns()}"
+        self.env, self.domain_id = node_env(options, self.run_id)
+        self.nodes: dict[str, NodeProcess] = {}
+        self.params = log_dir / "params.yaml"
+
+    def start(self, name: str, module: str, extra_args: list[str]) -> NodeProcess:
+        """Start one node in its own session, output to <log_dir>/<name>.log."""
+        log = self.log_dir / f"{name}.log"
+        args = [sys.executable, "-m", module, "--ros-args", "--params-file", str(self.params), *extra_args]
+        with log.open("wb") as out:
+            proc = subprocess.Popen(
+                args,
+                env=self.env,
+                stdin=subprocess.DEVNULL,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+                preexec_fn=_pdeathsig,  # noqa: PLW1509 - no threads in this process
+            )
+        node = NodeProcess(name, proc, log, self.log_dir / f"{name}.json")
+        self.nodes[name] = node
+        (self.log_dir / "processes.json").write_text(
+            json.dumps({n.name: n.proc.pid for n in self.nodes.values()}, indent=1)
+        )
+        return node
+
+    def failed(self) -> list[NodeProcess]:
+        """Nodes that exited with a code other than 0."""
+        return [n for n in self.nodes.values() if n.proc.poll() not in (None, 0)]
+
+    def running(self, names: tuple[str, ...] = PRODUCERS) -> list[NodeProcess]:
+        """Nodes among `names` that are still running."""
+        return [n for n in self.nodes.values() if n.name in names and n.proc.poll() is None]
+
+    def wait_recorder(self, bag_dir: Path) -> None:
+        """Until the recorder's ready file exists (RuntimeError if it dies or times out)."""
+        deadline = time.monotonic() + self.options.ready_timeout
+        recorder = self.nodes[RECORDER]
+        while not (bag_dir / READY_FILE).exists():
+            if recorder.proc.poll() is not None:
+                raise RuntimeError(f"recorder exited with code {recorder.proc.returncode}")
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"recorder not ready after {self.options.ready_timeout:g} s")
+            time.sleep(0.05)
+
+    def wait(self, names: tuple[str, ...], timeout: float) -> bool:
+        """Wait up to `timeout` s for the nodes `names` to exit; False on timeout or a failure."""
+        deadline = time.monotonic() + timeout
+        while self.running(names):
+            if self.failed() or time.monotonic() > deadline:
+                return False
+            time.sleep(0.05)
+        return not self.failed()
+
+    def signal(self, name: str, sig: signal.Signals) -> None:
+        """Send `sig` to a node's process group."""
+        node = self.nodes.get(name)
+        if node is not None and node.proc.poll() is None:
+            with suppress(ProcessLookupError):
+                os.killpg(node.proc.pid, sig)
+
+    def stop(self, names: tuple[str, ...]) -> None:
+        """SIGINT, then SIGTERM, then SIGKILL (stop_timeout s apart) to each node still running, in order."""
+        for name in names:
+            node = self.nodes.get(name)
+            if node is None:
+                continue
+            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+                if node.proc.poll() is not None:
+                    break
+                self.signal(name, sig)
+                with suppress(subprocess.TimeoutExpired):
+                    node.proc.wait(timeout=self.options.stop_timeout)
+            with suppress(ProcessLookupError):  # anything the node left in its group
+                os.killpg(node.proc.pid, signal.SIGKILL)
+
+
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM to the supervisor behaves like Ctrl-C (the nodes are stopped, not orphaned)."""
+
+    def handler(_signum: int, _frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started with `&`
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
+
+
+def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) -> RunReport:
+    """Run the twin's nodes until the end of the run (or Ctrl-C); the report. ConfigError before any start."""
+    config = load_config(options.condition, options.overrides)  # fail fast, one line, exit 2
+    base = options.log_dir or (options.record_dir / "logs" if options.record_dir else None)
+    log_dir = Path(base) if base else Path(tempfile.mkdtemp(prefix="roadheader_twin_up_"))
+    log_dir.mkdir(parents=True, exist_ok=True)
+    sup = Supervisor(options, log_dir, echo)
+    sup.params.write_text(yaml.safe_dump(params_document(options, log_dir), sort_keys=False))
+    report = RunReport(log_dir=str(log_dir), domain_id=sup.domain_id)
+    total = config.integrator.warmup + options.duration
+    echo(
+        f"roadheader-twin up: {config.condition}, {options.duration:g} s (+{config.integrator.warmup:g} s warm-up), "
+        f"{options.mode}, ROS_DOMAIN_ID={sup.domain_id}, logs in {log_dir}"
+    )
+    start = time.monotonic()
+    try:
+        with _sigterm_as_interrupt():
+            try:
+                _start_all(sup, options, log_dir)
+                # paced: the run takes `total` s of wall time; fast: much less. The nodes end by themselves.
+                sup.wait(PRODUCERS, timeout=float("inf") if options.mode == "paced" else max(600.0, 10 * total))
+            except KeyboardInterrupt:
+                report.interrupted = True
+                echo("roadheader-twin up: interrupted, ending the run")
+                sup.signal("load_generator", signal.SIGINT)
+                with suppress(KeyboardInterrupt):
+                    sup.wait(PRODUCERS, options.drain_timeout)
+            except RuntimeError as error:
+                report.failures.append(str(error))
+            finally:
+                _shutdown(sup, options, report)
+    finally:
+        report.wall_s = time.monotonic() - start
+    _collect(sup, options, report)
+    (log_dir / "report.json").write_text(json.dumps({**report.__dict__, "rtf": report.real_time_factor}, indent=1))
+    for line in report.lines():
+        echo(line)
+    return report
+
+
+def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
+    if options.record_dir is not None:
+        bag_dir = Path(options.record_dir) / "bag"
+        config_file = log_dir / "config.yaml"
+        config = load_config(options.condition, options.overrides)
+        config_file.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
+        sup.start(
+            RECORDER,
+            "roadheader_twin.ros.recorder",
+            ["-p", f"out_dir:={bag_dir}", "-p", f"config_file:={config_file}"],
+        )
+        sup.wait_recorder(bag_dir)
+    for name in PRODUCERS:
+        sup.start(name, f"roadheader_twin.ros.{name}", [])
+
+
+def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> None:
+    """Report failures, stop what still runs (producers upstream first), the recorder last."""
+    for node in sup.failed():
+        report.failures.append(f"{node.name} exited with code {node.proc.returncode}; last lines of {node.log}:")
+        report.failures.append("    " + node.tail().replace("\n", "\n    "))
+    if sup.running():
+        sup.signal("load_generator", signal.SIGINT)
+        sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
+    sup.stop(tuple(reversed(PRODUCERS)))
+    sup.stop((RECORDER,))
+    if RECORDER in sup.nodes and sup.nodes[RECORDER].proc.returncode not in (0, None):
+        report.failures.append(f"recorder exited with code {sup.nodes[RECORDER].proc.returncode}")
+    report.exit_code = 130 if report.interrupted else (1 if report.failures else 0)
+
+
+def _collect(sup: Supervisor, options: BringupOptions, report: RunReport) -> None:
+    """Fill the report from the nodes' summary files (and the bag's message counts)."""
+    summaries = {}
+    for node in sup.nodes.values():
+        with suppress(OSError, ValueError):
+            summaries[node.name] = json.loads(node.summary.read_text())
+    firsts = [s["wall_first_publish"] for s in summaries.values() if s.get("wall_first_publish")]
+    lasts = [s["wall_last_publish"] for s in summaries.values() if s.get("wall_last_publish")]
+    if firsts and lasts:
+        report.stream_wall_s = max(lasts) - min(firsts)
+    for summary in summaries.values():
+        report.published.update(summary.get("published", {}))
+        report.lost_samples += int(summary.get("lost_samples", 0))
+    report.sim_time_s = float(summaries.get("rotor_simulator", {}).get("sim_time_s", 0.0))
+    report.samples_per_channel = int(summaries.get("virtual_accelerometer", {}).get("samples_per_channel", 0))
+    if options.record_dir is not None:
+        from roadheader_twin.io.bag_reader import bag_info
+
+        with suppress(Exception):
+            report.recorded = {t.name: t.count for t in bag_info(Path(options.record_dir) / "bag").topics}
