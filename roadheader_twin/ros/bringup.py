@@ -41,6 +41,8 @@ RECORDER = "recorder"
 READY_FILE = ".recorder_ready"  # written by the recorder node into its out_dir
 RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"  # marks every process of one bring-up (tests look for it in /proc)
 FASTDDS_XML = "fastdds_twin.xml"
+PARAMS_YAML = "twin_params.yaml"  # the shipped defaults, passed before the run's own params file
+PACKAGE = "roadheader_twin"
 _PR_SET_PDEATHSIG = 1
 
 
@@ -124,6 +126,14 @@ def _pdeathsig() -> None:  # runs in the child between fork and exec
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
+def shipped_file(name: str) -> Path | None:
+    """A file of config/ in the source tree or in <prefix>/share/roadheader_twin/config/."""
+    for directory in (Path(__file__).resolve().parents[2] / "config", Path(sys.prefix) / "share" / PACKAGE / "config"):
+        if (directory / name).is_file():
+            return directory / name
+    return None
+
+
 def node_env(options: BringupOptions, run_id: str) -> tuple[dict[str, str], int]:
     """Environment of the node processes and the domain id they use."""
     env = dict(os.environ)
@@ -133,10 +143,8 @@ def node_env(options: BringupOptions, run_id: str) -> tuple[dict[str, str], int]
         env["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 101)
     if not env.get("ROS_LOCALHOST_ONLY"):
         env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    xml = Path(__file__).resolve().parents[2] / "config" / FASTDDS_XML
-    if not xml.is_file():
-        xml = Path(sys.prefix) / "share" / "roadheader_twin" / "config" / FASTDDS_XML
-    if xml.is_file():
+    xml = shipped_file(FASTDDS_XML)
+    if xml is not None:
         env.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", str(xml))
     env["PYTHONUNBUFFERED"] = "1"
     env[RUN_ID_ENV] = run_id
@@ -176,7 +184,9 @@ class Supervisor:
     def start(self, name: str, module: str, extra_args: list[str]) -> NodeProcess:
         """Start one node in its own session, output to <log_dir>/<name>.log."""
         log = self.log_dir / f"{name}.log"
-        args = [sys.executable, "-m", module, "--ros-args", "--params-file", str(self.params), *extra_args]
+        shipped = shipped_file(PARAMS_YAML)
+        base = ["--params-file", str(shipped)] if shipped is not None and name != RECORDER else []
+        args = [sys.executable, "-m", module, "--ros-args", *base, "--params-file", str(self.params), *extra_args]
         with log.open("wb") as out:
             proc = subprocess.Popen(
                 args,
