@@ -18,7 +18,7 @@ def data_files() -> list[tuple[str, list[str]]]:
     return [
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
+        (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml") + glob("config/*.xml"))),
         (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py"))),
         (f"lib/{PACKAGE}", [f"scripts/ros/{node}" for node in NODES]),
     ]

@@ -78,8 +78,8 @@ class NodeProcess:
         try:
             text = self.log.read_text(encoding="utf-8", errors="replace")
         except OSError:
-            return ""
-        return "\n".join(text.splitlines()[-lines:])
+            text = ""
+        return "\n".join(text.splitlines()[-lines:]) or "(empty log)"
 
 
 @dataclass

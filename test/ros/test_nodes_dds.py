@@ -1,0 +1,182 @@
+"""The node processes and `roadheader-twin up`: parameter errors, Ctrl-C without orphans, a crashed node,
+paced mode at 1.0x wall clock, the launch file."""
+
+from __future__ import annotations
+
+import json
+import os
+import py_compile
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import dds_helpers
+import pipeline_helpers
+import pytest
+
+from roadheader_twin import topics
+from roadheader_twin.io.messages import sensor_block_from_msg
+
+pytestmark = pytest.mark.dds
+
+UP = [sys.executable, "-m", "roadheader_twin.cli", "up"]
+RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _interfaces() -> None:
+    dds_helpers.ensure_interfaces_built()
+
+
+@pytest.mark.parametrize(
+    ("node", "param", "expected"),
+    [
+        ("load_generator", "seed:=abc", "parameter seed = 'abc': expected an integer"),
+        ("load_generator", "load_block_size:=0", "parameter load_block_size = 0: expected an integer >= 1"),
+        ("rotor_simulator", "mode:=slow", "parameter mode = 'slow': expected one of paced, fast"),
+        ("rotor_simulator", "duration:=-1.0", "parameter duration = -1.0: expected a number > 0"),
+        ("virtual_accelerometer", "overrides:=['foo.bar=1']", "unknown key 'foo.bar'"),
+        ("virtual_accelerometer", "config.sensor.sample_rate:=abc", "parameter config.sensor.sample_rate = 'abc'"),
+    ],
+)
+def test_bad_parameter_exits_2_with_one_line(node: str, param: str, expected: str) -> None:
+    """A wrong type, value or configuration key: one log line naming the parameter, exit code 2, no traceback."""
+    env = pipeline_helpers.node_env(dds_helpers.private_domain_id())
+    args = [sys.executable, "-m", f"roadheader_twin.ros.{node}", "--ros-args", "-p", param]
+    result = subprocess.run(args, env=env, capture_output=True, text=True, timeout=60, check=False)
+    lines = [line for line in (result.stdout + result.stderr).splitlines() if line.strip()]
+    assert result.returncode == 2, lines
+    assert len(lines) == 1, lines
+    assert expected in lines[0] and f"[{node}]" in lines[0] and "[ERROR]" in lines[0]
+
+
+def test_params_file_is_read(tmp_path: Path) -> None:
+    """config/twin_params.yaml + a node section: the node starts from it (a bad value there names itself)."""
+    params = tmp_path / "p.yaml"
+    params.write_text("rotor_simulator:\n  ros__parameters:\n    clock_rate: -5.0\n")
+    shipped = dds_helpers.REPO / "config" / "twin_params.yaml"
+    args = [sys.executable, "-m", "roadheader_twin.ros.rotor_simulator", "--ros-args"]
+    args += ["--params-file", str(shipped), "--params-file", str(params)]
+    env = pipeline_helpers.node_env(dds_helpers.private_domain_id())
+    result = subprocess.run(args, env=env, capture_output=True, text=True, timeout=60, check=False)
+    assert result.returncode == 2
+    assert "parameter clock_rate = -5.0: expected a number > 0" in result.stderr
+
+
+def _processes_of_run(up_pid: int) -> list[int]:
+    """Live processes whose environment carries this bring-up's run id (any node, any child of one)."""
+    marker = f"{RUN_ID_ENV}={up_pid}-".encode()
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            environ = (entry / "environ").read_bytes()
+            state = (entry / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if marker in environ and state != "Z":
+            found.append(int(entry.name))
+    return found
+
+
+def _start_up(tmp_path: Path, *args: str) -> subprocess.Popen[str]:
+    env = dds_helpers.dds_env(dds_helpers.private_domain_id())
+    return subprocess.Popen(
+        [*UP, "--log-dir", str(tmp_path), *args],
+        env=env,
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def _wait_running(tmp_path: Path, proc: subprocess.Popen[str]) -> dict[str, int]:
+    """Until the three nodes run and the load generator publishes; node -> pid."""
+    dds_helpers.wait_until(
+        lambda: (
+            proc.poll() is not None
+            or all("matched" in _read(tmp_path / f"{n}.log") for n in ("load_generator", "rotor_simulator"))
+        ),
+        60,
+        "the load generator and the rotor simulator to publish",
+    )
+    assert proc.poll() is None, proc.communicate()[0]
+    pids: dict[str, int] = json.loads((tmp_path / "processes.json").read_text())
+    return pids
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text()
+    except OSError:
+        return ""
+
+
+def test_up_sigint_stops_everything(tmp_path: Path) -> None:
+    """SIGINT to `up`: the run ends early through the end-of-run marker, a report, exit 130, no process left."""
+    proc = _start_up(tmp_path, "--duration", "60")
+    try:
+        pids = _wait_running(tmp_path, proc)
+        assert set(pids) == {"load_generator", "rotor_simulator", "virtual_accelerometer"}
+        assert len(_processes_of_run(proc.pid)) >= 3
+        time.sleep(1.0)
+        os.kill(proc.pid, signal.SIGINT)
+        output, _ = proc.communicate(timeout=40)
+    finally:
+        dds_helpers.stop_process_group(proc)
+    assert proc.returncode == 130, output
+    assert "run interrupted" in output and "/roadheader/rotor_state" in output, output
+    assert _processes_of_run(proc.pid) == []
+    for pid in pids.values():
+        assert not Path(f"/proc/{pid}").exists()
+    for node in pids:  # every node ended through the marker and wrote its summary
+        assert "end of run" in _read(tmp_path / f"{node}.log"), node
+        assert json.loads((tmp_path / f"{node}.json").read_text())["exit_code"] == 0
+
+
+def test_up_reports_a_crashed_node(tmp_path: Path) -> None:
+    """A node killed mid-run: `up` names it with its exit code and log tail, stops the rest, exit 1."""
+    proc = _start_up(tmp_path, "--duration", "60")
+    try:
+        pids = _wait_running(tmp_path, proc)
+        os.kill(pids["rotor_simulator"], signal.SIGKILL)
+        output, _ = proc.communicate(timeout=40)
+    finally:
+        dds_helpers.stop_process_group(proc)
+    assert proc.returncode == 1, output
+    assert "rotor_simulator exited with code -9" in output, output
+    assert "subscribers matched" in output  # the tail of its log
+    assert _processes_of_run(proc.pid) == []
+
+
+def test_paced_mode_runs_at_wall_clock_rate(tmp_path: Path) -> None:
+    """Paced: /clock sim time advances at 1.0x wall time within 2 % over >= 10 s; no AccelerationBlock lost."""
+    domain = dds_helpers.private_domain_id()
+    wanted = [topics.CLOCK, topics.ACCELERATION]
+    with pipeline_helpers.collector(domain, wanted, fast=False) as c:
+        proc = _start_up(tmp_path, "--duration", "10", "--domain-id", str(domain))
+        try:
+            output, _ = proc.communicate(timeout=90)
+        finally:
+            dds_helpers.stop_process_group(proc)
+        clock = list(c.messages[topics.CLOCK])
+        blocks = [sensor_block_from_msg(m) for _, m in c.messages[topics.ACCELERATION]]
+    assert proc.returncode == 0, output
+    ticks = [(t, m.clock.sec + m.clock.nanosec * 1e-9) for t, m in clock]
+    (w0, s0), (w1, s1) = ticks[0], ticks[-1]
+    assert w1 - w0 >= 9.5, ticks[-1]
+    rate = (s1 - s0) / (w1 - w0)
+    assert rate == pytest.approx(1.0, rel=0.02), rate
+    indices = [b.first_index for b in blocks]
+    assert indices == list(range(indices[0], indices[0] + 128 * len(indices), 128)), "a block was lost"
+    assert blocks[-1].first_index + len(blocks[-1]) == 21505  # (10.5 s * 2048 Hz) + 1, flushed at the end
+
+
+def test_launch_file_compiles(tmp_path: Path) -> None:
+    """launch/twin.launch.py is valid Python (launch itself is not installed here)."""
+    py_compile.compile(str(dds_helpers.REPO / "launch" / "twin.launch.py"), cfile=str(tmp_path / "x.pyc"), doraise=True)
