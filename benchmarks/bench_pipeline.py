@@ -1,0 +1,115 @@
+"""The ROS 2 pipeline (three node processes over DDS, started by `roadheader-twin up`): fast-mode throughput
+and paced-mode sample loss.
+
+usage: .venv/bin/python benchmarks/bench_pipeline.py [--fast-duration 20] [--paced-duration 10] [--repeat 2]
+
+fast: `up --mode fast` of fp6, seed 1; x real time = sim time reached / wall time from the first block
+published to the last (start-up and discovery excluded; "total" includes them: process start, imports,
+numba cache load, discovery). Best of --repeat runs.
+paced: `up --mode paced`, with a subscriber in this process on /roadheader/acceleration (sensor-data QoS,
+best effort, as a dashboard subscribes) and /clock. Lost samples per channel = samples the accelerometer
+published (its summary) - samples received with a finite value, from the first block received on (the
+subscriber may match after the first block). The /clock rate is sim s per wall s over the run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test" / "ros"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import dds_helpers
+import numpy as np
+import pipeline_helpers
+
+from roadheader_twin import topics
+from roadheader_twin.io.messages import sensor_block_from_msg
+from roadheader_twin.ros.bringup import BringupOptions, RunReport, run_bringup
+
+
+def fast(duration: float, repeat: int) -> list[RunReport]:
+    """Fast-mode runs."""
+    reports = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as tmp:
+            options = BringupOptions(duration=duration, mode="fast", log_dir=Path(tmp))
+            reports.append(run_bringup(options, echo=lambda _line: None))
+    return reports
+
+
+def paced(duration: float) -> dict[str, float | int | dict[str, int]]:
+    """One paced run with a best-effort subscriber; lost samples per channel and the /clock rate."""
+    domain = dds_helpers.private_domain_id()
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        pipeline_helpers.collector(domain, [topics.ACCELERATION, topics.CLOCK], fast=False) as c,
+    ):
+        time.sleep(1.0)
+        options = BringupOptions(duration=duration, mode="paced", log_dir=Path(tmp), domain_id=domain)
+        report = run_bringup(options, echo=lambda _line: None)
+        published = json.loads((Path(tmp) / "virtual_accelerometer.json").read_text())
+        time.sleep(0.5)
+        blocks = [sensor_block_from_msg(m) for _, m in c.messages[topics.ACCELERATION]]
+        clock = [(t, m.clock.sec + m.clock.nanosec * 1e-9) for t, m in c.messages[topics.CLOCK]]
+    first = blocks[0].first_index if blocks else 0
+    expected = int(published["samples_per_channel"]) - first
+    lost: dict[str, int] = {}
+    for i, name in enumerate(published["channels"]):
+        got = sum(int(np.isfinite(b.data[i]).sum()) for b in blocks)
+        lost[name] = expected - got
+    (w0, s0), (w1, s1) = clock[0], clock[-1]
+    return {
+        "sim_s": report.sim_time_s,
+        "wall_s": report.wall_s,
+        "first_sample": first,
+        "samples_per_channel": expected,
+        "lost": lost,
+        "clock_rate": (s1 - s0) / (w1 - w0) if w1 > w0 else math.nan,
+        "clock_span_s": w1 - w0,
+    }
+
+
+def main() -> int:
+    """Run both cases and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("--fast-duration", type=float, default=20.0, help="s of analysed sim time (fast)")
+    parser.add_argument("--paced-duration", type=float, default=10.0, help="s of analysed sim time (paced)")
+    parser.add_argument("--repeat", type=int, default=2, help="fast-mode runs, best reported")
+    args = parser.parse_args()
+    dds_helpers.ensure_interfaces_built()
+
+    reports = fast(args.fast_duration, args.repeat)
+    best = max(reports, key=lambda r: r.real_time_factor)
+    print(f"{'case':34s} {'sim s':>7s} {'wall s':>7s} {'x real time':>12s} {'lost':>6s}")
+    for r in reports:
+        print(
+            f"{'fast, streaming':34s} {r.sim_time_s:7.2f} {r.stream_wall_s:7.2f} "
+            f"{r.real_time_factor:12.2f} {r.lost_samples:6d}"
+        )
+        print(
+            f"{'fast, total (start-up included)':34s} {r.sim_time_s:7.2f} {r.wall_s:7.2f} "
+            f"{r.sim_time_s / r.wall_s:12.2f}"
+        )
+    print(f"fast best: {best.real_time_factor:.2f}x real time (target >= 10)")
+
+    p = paced(args.paced_duration)
+    lost = p["lost"]
+    assert isinstance(lost, dict)
+    print(
+        f"paced: {p['sim_s']:.2f} s sim in {p['wall_s']:.2f} s wall, /clock {p['clock_rate']:.4f}x wall clock "
+        f"over {p['clock_span_s']:.2f} s; {p['samples_per_channel']} samples per channel at 2048 Hz from "
+        f"sample {p['first_sample']}"
+    )
+    print("  lost samples per channel: " + ", ".join(f"{k} {v}" for k, v in lost.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
