@@ -18,6 +18,9 @@ import pytest
 
 pytestmark = pytest.mark.dds
 
+# --ignore-installed: without it pip *uninstalls* the venv's editable roadheader_twin before installing into
+# the other prefix.
+PIP_INSTALL = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", "--ignore-installed"]
 NODES = ("load_generator", "rotor_simulator", "virtual_accelerometer", "recorder", "player")
 
 
@@ -39,24 +42,11 @@ def prefix(tmp_path_factory: pytest.TempPathFactory) -> Path:
         for rel in (f"scripts/ros/{node}", f"roadheader_twin/ros/{node}.py"):
             if not (src / rel).exists() and (dds_helpers.REPO / rel).exists():
                 shutil.copy2(dds_helpers.REPO / rel, src / rel)
-    subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "install",
-            "-q",
-            "--no-deps",
-            "--no-build-isolation",
-            "--prefix",
-            str(prefix),
-            ".",
-        ],
-        cwd=src,
-        check=True,
-        capture_output=True,
-        timeout=300,
+    subprocess.run([*PIP_INSTALL, "--prefix", str(prefix), "."], cwd=src, check=True, capture_output=True, timeout=300)
+    venv = subprocess.run(
+        [sys.executable, "-m", "pip", "show", "-q", "roadheader_twin"], capture_output=True, check=False
     )
+    assert venv.returncode == 0, "the venv's own roadheader_twin install must survive"
     return prefix
 
 
