@@ -3,6 +3,7 @@ paced mode at 1.0x wall clock, the launch file."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import py_compile
@@ -13,6 +14,7 @@ import time
 from pathlib import Path
 
 import dds_helpers
+import numpy as np
 import pipeline_helpers
 import pytest
 
@@ -159,7 +161,8 @@ def test_paced_mode_runs_at_wall_clock_rate(tmp_path: Path) -> None:
     domain = dds_helpers.private_domain_id()
     wanted = [topics.CLOCK, topics.ACCELERATION]
     with pipeline_helpers.collector(domain, wanted, fast=False) as c:
-        proc = _start_up(tmp_path, "--duration", "10", "--domain-id", str(domain))
+        time.sleep(0.5)  # the collector is discovered while the nodes discover each other
+        proc = _start_up(tmp_path, "--duration", "11", "--domain-id", str(domain))
         try:
             output, _ = proc.communicate(timeout=90)
         finally:
@@ -169,14 +172,41 @@ def test_paced_mode_runs_at_wall_clock_rate(tmp_path: Path) -> None:
     assert proc.returncode == 0, output
     ticks = [(t, m.clock.sec + m.clock.nanosec * 1e-9) for t, m in clock]
     (w0, s0), (w1, s1) = ticks[0], ticks[-1]
-    assert w1 - w0 >= 9.5, ticks[-1]
+    assert w1 - w0 >= 10.0, (ticks[0], ticks[-1])
     rate = (s1 - s0) / (w1 - w0)
     assert rate == pytest.approx(1.0, rel=0.02), rate
-    indices = [b.first_index for b in blocks]
-    assert indices == list(range(indices[0], indices[0] + 128 * len(indices), 128)), "a block was lost"
-    assert blocks[-1].first_index + len(blocks[-1]) == 21505  # (10.5 s * 2048 Hz) + 1, flushed at the end
+    for before, after in itertools.pairwise(blocks):
+        assert after.first_index == before.first_index + len(before), "a block was lost"
+    assert {len(b) for b in blocks[:-2]} == {128}
+    assert len(blocks[-1]) == 0 and blocks[-1].first_index == 23553  # the marker after 11.5 s * 2048 Hz + 1
 
 
 def test_launch_file_compiles(tmp_path: Path) -> None:
     """launch/twin.launch.py is valid Python (launch itself is not installed here)."""
     py_compile.compile(str(dds_helpers.REPO / "launch" / "twin.launch.py"), cfile=str(tmp_path / "x.pyc"), doraise=True)
+
+
+def test_up_record_fast_bag_equals_simulate(tmp_path: Path) -> None:
+    """`up --mode fast --record DIR`: recorder first, stopped last; the bag's rotor states and loads are
+    run()'s, bit for bit, and every reliable topic is complete (one end-of-run marker per block topic)."""
+    from roadheader_twin.config import load_config
+    from roadheader_twin.io.bag_reader import bag_info, read_load_blocks, read_state_blocks
+    from roadheader_twin.simulate import run
+
+    record = tmp_path / "rec"
+    proc = _start_up(tmp_path, "--mode", "fast", "--duration", "1.0", "--seed", "2", "--record", str(record))
+    try:
+        output, _ = proc.communicate(timeout=90)
+    finally:
+        dds_helpers.stop_process_group(proc)
+    assert proc.returncode == 0, output
+    assert "recorded" in output, output
+    info = {t.name: t.count for t in bag_info(record / "bag").topics}
+    assert info[topics.ROTOR_STATE] == info[topics.CUTTING_LOAD] == 17  # 16 blocks + the marker
+    assert info[topics.CLOCK] == 151
+    ref = run(load_config("fp6"), 2, 1.0)
+    states, loads = read_state_blocks(record / "bag"), read_load_blocks(record / "bag")
+    assert states.q.tobytes() == ref.state().q.tobytes()
+    assert states.qdd.tobytes() == ref.state().qdd.tobytes()
+    assert loads.z_factor.tobytes() == np.concatenate([b.z_factor for b in ref.loads]).tobytes()
+    assert _processes_of_run(proc.pid) == []
