@@ -2,4 +2,9 @@
 
 from __future__ import annotations
 
-COMMAND_MODULES = ("roadheader_twin.commands.simulate", "roadheader_twin.commands.up")
+COMMAND_MODULES = (
+    "roadheader_twin.commands.simulate",
+    "roadheader_twin.commands.up",
+    "roadheader_twin.commands.bag",
+    "roadheader_twin.commands.compare",
+)

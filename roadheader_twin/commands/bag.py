@@ -1,0 +1,156 @@
+"""`roadheader-twin record`, `play`, `bag info` and `bag repair`: the twin's rosbag2 MCAP bags.
+
+record and play run the recorder / player node in this process (rclpy, the domain of the environment or
+--domain-id); info and repair are pure Python (io.bag_reader, io.bag_repair). Every bad input - a missing,
+truncated or corrupt bag, an existing output directory - is a BagError: one line, exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from roadheader_twin.commands.common import positive_float
+from roadheader_twin.io.bag_reader import BagInfo, TopicInfo, bag_info
+
+
+def non_negative_float(text: str) -> float:
+    """argparse type: a number >= 0."""
+    value = float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
+def _set_domain(domain_id: int | None) -> None:
+    if domain_id is not None:
+        os.environ["ROS_DOMAIN_ID"] = str(domain_id)
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """Record twin topics from the graph into the new bag directory --out until Ctrl-C or --duration."""
+    from roadheader_twin.ros.recorder import RecorderOptions, spin_recorder
+
+    _set_domain(args.domain_id)
+    options = RecorderOptions(
+        out_dir=args.out,
+        topics=tuple(args.topics or ()),
+        regex=args.regex or "",
+        split_size_mb=args.split_size,
+        split_duration_s=args.split_duration,
+        config_file=args.config or "",
+        log_time=args.log_time,
+    )
+    count = spin_recorder(options.parameters(), duration_s=args.duration, args=[])
+    print(f"recorded {count} messages -> {args.out}")
+    return 0
+
+
+def cmd_play(args: argparse.Namespace) -> int:
+    """Publish a bag's messages with their recorded timing (scaled by --rate) and QoS, and /clock."""
+    from roadheader_twin.ros.player import PlayOptions, run_player
+
+    bag_info(Path(args.bag))  # a bad bag fails here, before any DDS traffic
+    _set_domain(args.domain_id)
+    options = PlayOptions(
+        bag=args.bag,
+        rate=args.rate,
+        loop=args.loop,
+        start_offset=args.start_offset,
+        topics=tuple(args.topics or ()),
+        publish_clock=not args.no_clock,
+        wait_for_subscribers_s=args.wait_for_subscribers,
+    )
+    result = run_player(options.parameters(), args=[])
+    print(
+        f"played {result.messages} messages ({result.passes} pass(es), {result.bag_s:.3f} s of bag time) "
+        f"in {result.wall_s:.3f} s: {result.speed:.1f}x real time"
+    )
+    return 0
+
+
+def _qos_text(topic: TopicInfo) -> str:
+    if not topic.qos:
+        return "-"
+    q = topic.qos[0]
+    reliability = q.reliability.name.lower().replace("_", " ")
+    history = "keep all" if q.history.name == "KEEP_ALL" else f"keep last {q.depth}"
+    more = f" (+{len(topic.qos) - 1} more)" if len(topic.qos) > 1 else ""
+    return f"{reliability}, {history}, {q.durability.name.lower().replace('_', ' ')}{more}"
+
+
+def format_info(info: BagInfo) -> str:
+    """`bag info` as a readable table: topics, types, counts, QoS; duration, size, files."""
+    lines = [
+        f"bag:       {info.path}",
+        f"files:     {', '.join(info.files)}",
+        f"size:      {info.size_bytes / 1e6:.3f} MB ({info.size_bytes} bytes)",
+        f"duration:  {info.duration_s:.3f} s (log time {info.start_ns * 1e-9:.6f} .. {info.end_ns * 1e-9:.6f} s)",
+        f"messages:  {info.message_count}",
+        "",
+    ]
+    rows = [("topic", "type", "count", "offered QoS")]
+    rows += [(t.name, t.msgtype, str(t.count), _qos_text(t)) for t in sorted(info.topics, key=lambda t: t.name)]
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    for name, msgtype, count, qos in rows:
+        lines.append(f"{name:<{widths[0]}}  {msgtype:<{widths[1]}}  {count:>{widths[2]}}  {qos}")
+    return "\n".join(lines)
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    """Print a bag's topics, types, counts, duration and size."""
+    print(format_info(bag_info(Path(args.bag))))
+    return 0
+
+
+def cmd_repair(args: argparse.Namespace) -> int:
+    """Recover a bag whose recorder was killed: every message of every chunk written; new metadata.yaml."""
+    from roadheader_twin.io.bag_repair import repair_bag
+
+    report = repair_bag(Path(args.dir))
+    for f in report.files:
+        state = "complete, kept" if f.complete else f"{f.problem}; rewritten"
+        print(f"  {f.file}: {f.messages} messages ({state})")
+    print(f"recovered {report.messages} messages in {report.path}; metadata.yaml rewritten")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the subcommands of this module."""
+    record = sub.add_parser("record", help="record twin topics into a rosbag2 MCAP bag (runs the recorder node)")
+    which = record.add_mutually_exclusive_group()
+    which.add_argument("--topics", nargs="+", metavar="TOPIC", help="topics to record (default: every twin topic)")
+    which.add_argument("--regex", help="record every topic whose name matches this regular expression")
+    record.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    record.add_argument("--split-size", type=int, default=0, metavar="MB", help="new file every MB (10^6 bytes)")
+    record.add_argument("--split-duration", type=non_negative_float, default=0.0, metavar="S",
+                        help="new file every S seconds of log time")
+    record.add_argument("--duration", type=positive_float, metavar="S", help="stop after S s (wall clock)")
+    record.add_argument("--config", metavar="YAML", help="resolved twin config to store in the bag's custom_data")
+    record.add_argument("--log-time", choices=("stamp", "receive"), default="stamp",
+                        help="log time: message sim-time stamp (default) or wall-clock receive time")
+    record.add_argument("--domain-id", type=int, help="ROS domain (default: $ROS_DOMAIN_ID)")
+    record.set_defaults(handler=cmd_record)
+
+    play = sub.add_parser("play", help="replay a bag onto its topics with the recorded timing and QoS")
+    play.add_argument("bag", help="bag directory")
+    play.add_argument("--rate", type=non_negative_float, default=1.0, help="speed factor (0 = unpaced; default 1)")
+    play.add_argument("--loop", action="store_true", help="play again and again until Ctrl-C")
+    play.add_argument("--start-offset", type=non_negative_float, default=0.0, metavar="S",
+                      help="skip the first S s of the bag")
+    play.add_argument("--topics", nargs="+", metavar="TOPIC", help="play only these topics")
+    play.add_argument("--no-clock", action="store_true", help="do not publish /clock (replay a recorded one)")
+    play.add_argument("--wait-for-subscribers", type=non_negative_float, default=0.0, metavar="S",
+                      help="wait up to S s for a subscriber on every topic before playing")
+    play.add_argument("--domain-id", type=int, help="ROS domain (default: $ROS_DOMAIN_ID)")
+    play.set_defaults(handler=cmd_play)
+
+    bag = sub.add_parser("bag", help="inspect or repair a bag")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
+    info = bag_sub.add_parser("info", help="topics, types, counts, duration, size")
+    info.add_argument("bag", help="bag directory")
+    info.set_defaults(handler=cmd_info)
+    repair = bag_sub.add_parser("repair", help="recover a bag whose recorder was killed (SIGKILL, power loss)")
+    repair.add_argument("dir", help="bag directory")
+    repair.set_defaults(handler=cmd_repair)

@@ -1,0 +1,331 @@
+"""The recorder node: twin topics from the DDS graph into a rosbag2 MCAP bag (io.bag_writer.BagWriter).
+
+Parameters: out_dir (bag directory to create, required), topics (string array; with regex empty: every
+twin topic), regex (optional), split_size_mb (MB = 10^6 bytes, 0 = off), split_duration_s (s of log time,
+0 = off), discovery_period_s (graph poll, s), flush_period_s (pending chunk to disk, s), config_file (a
+resolved twin config YAML stored as custom_data[roadheader_twin.config]), log_time ("stamp" | "receive").
+
+Subscriptions are raw (CDR bytes in, CDR bytes out, no per-type conversion) with KEEP_ALL history.
+Known twin topics (io.bag_topics) are subscribed at start with the twin's paced-mode reliability, so the
+recorder is ready before any producer exists. Every discovery poll adapts the QoS to the publishers like
+rosbag2 (bag_qos.adapted: reliable only if all are): e.g. reliable once `up --mode fast` offers every topic
+reliable, best effort when a best-effort publisher appears. A switch keeps the old subscription for
+SWITCH_OVERLAP_S and writes a sample seen on both once (publisher gid + sequence number). Other topics are
+subscribed when discovery finds them. Each topic's offered QoS (every publisher's) is recorded.
+
+Times: log time = the message's sim time, `header.stamp` (or Clock.clock) read from the CDR bytes; types
+without a stamp use the node clock (sim time with use_sim_time:=true). log_time:="receive" logs every
+message at its wall-clock receive time instead (ros2 bag record's convention). The MCAP publish time is
+always the wall-clock receive time (DDS reception timestamp) in ns.
+
+Readiness: once subscribed to every expected topic, the node writes `<out_dir>/.recorder_ready` (JSON: pid,
+topics) and logs "recorder ready: ...". A supervisor starts the producers after that. SIGINT / SIGTERM
+close the bag (complete: summary, footer, metadata.yaml), remove the ready file and exit 0.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.subscription import MessageInfo, Subscription
+from rosbags.interfaces import Qos
+
+from roadheader_twin import topics as twin_topics
+from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.errors import BagError
+from roadheader_twin.io.bag_metadata import CONFIG_KEY
+from roadheader_twin.io.bag_topics import TWIN_TOPICS, twin_topic
+from roadheader_twin.io.bag_writer import BagWriter
+from roadheader_twin.ros import bag_qos
+
+NODE_NAME = "recorder"
+READY_FILE = ".recorder_ready"
+LOG_TIMES = ("stamp", "receive")
+SWITCH_OVERLAP_S = 1.0  # s both subscriptions of a QoS switch stay alive (duplicates are dropped)
+
+
+def _message_key(info: MessageInfo) -> tuple[bytes, int] | None:
+    """(publisher gid, publication sequence number) of a received sample, None if the rmw gives neither."""
+    gid, seq = info.get("publisher_gid"), info.get("publication_sequence_number")
+    if not gid or seq is None:
+        return None
+    return bytes(gid.get("data", b"")), int(seq)
+
+
+def default_topics() -> list[str]:
+    """Every topic the twin publishes: the block topics, mirrors, /clock and one Imu per sensor point."""
+    points = sorted({point for point, *_ in ACCELERATION_CHANNELS.values()})
+    return [*TWIN_TOPICS, *(twin_topics.imu_topic(p) for p in points)]
+
+
+@dataclass(frozen=True)
+class RecorderOptions:
+    """The recorder's parameters (see the module text); sizes in MB (10^6 bytes), times in s."""
+
+    out_dir: str
+    topics: tuple[str, ...] = ()
+    regex: str = ""
+    split_size_mb: int = 0
+    split_duration_s: float = 0.0
+    discovery_period_s: float = 0.25
+    flush_period_s: float = 1.0
+    config_file: str = ""
+    log_time: str = "stamp"
+
+    def expected(self) -> list[str]:
+        """Topics the recorder waits for before it reports ready (explicit list, or all twin topics)."""
+        if self.topics:
+            return list(dict.fromkeys(self.topics))
+        return [] if self.regex else default_topics()
+
+    def wants(self, topic: str) -> bool:
+        """True if a topic seen on the graph is to be recorded."""
+        if topic in self.topics or (self.regex and re.search(self.regex, topic)):
+            return True
+        return not self.topics and not self.regex and twin_topic(topic) is not None
+
+    def parameters(self) -> list[Parameter[Any]]:
+        """These options as node parameter overrides (for running the node in-process)."""
+        values: dict[str, Any] = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        values["topics"] = list(self.topics)
+        return [Parameter(k, value=v) for k, v in values.items() if k != "topics" or v]
+
+
+class TopicLog:
+    """Turns received CDR bytes into bag messages: log time by policy, first-message topic registration.
+
+    Pure Python on top of BagWriter, so a test can drive it without DDS."""
+
+    def __init__(self, writer: BagWriter, log_time: str, now_ns: Callable[[], int]) -> None:
+        if log_time not in LOG_TIMES:
+            raise BagError(writer.path, f"log_time {log_time!r} is not one of {', '.join(LOG_TIMES)}")
+        self.writer = writer
+        self.by_stamp = log_time == "stamp"
+        self.now_ns = now_ns
+        self._stamped: dict[str, bool] = {}
+
+    def declare(self, topic: str, msgtype: str, offered: Sequence[Qos]) -> None:
+        """Add the topic to the bag with the QoS its publishers offer (the twin's table if none known)."""
+        known = twin_topic(topic)
+        qos = list(offered) or ([known[1]] if known else [])
+        self.writer.add_topic(topic, msgtype, qos)
+        self._stamped[topic] = bag_qos.stamped_type(self.writer.store, msgtype)
+
+    def write(self, topic: str, data: bytes, receive_ns: int) -> None:
+        """Write one received message (`declare` first)."""
+        if not self.by_stamp:
+            t_ns = receive_ns
+        elif self._stamped[topic]:
+            t_ns = bag_qos.cdr_stamp_ns(data)
+        else:
+            t_ns = self.now_ns()
+        self.writer.write_raw(topic, t_ns, data, publish_ns=receive_ns)
+
+    def declared(self, topic: str) -> bool:
+        """True once `declare` was called for `topic`."""
+        return topic in self._stamped
+
+
+def _string_array(node: Node, name: str) -> tuple[str, ...]:
+    """Declare a string-array parameter without a default (an empty list has no type) and read it."""
+    value: Any = node.declare_parameter(name, Parameter.Type.STRING_ARRAY).value
+    return tuple(value or ())
+
+
+def _options_from_parameters(node: Node) -> RecorderOptions:
+    """Declare the node's parameters and read them into RecorderOptions."""
+    defaults = RecorderOptions(out_dir="")
+    declared: dict[str, Any] = {}
+    for name in RecorderOptions.__dataclass_fields__:
+        default = getattr(defaults, name)
+        if name == "topics":
+            declared[name] = _string_array(node, name)
+        else:
+            declared[name] = node.declare_parameter(name, default).value
+    if not declared["out_dir"]:
+        raise BagError("recorder", "parameter out_dir (the bag directory to create) is required")
+    return RecorderOptions(**declared)
+
+
+class Recorder(Node):
+    """Thin node: parameters -> RecorderOptions, discovery timer, raw subscriptions -> TopicLog."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        self.options = _options_from_parameters(self)
+        self.out_dir = Path(self.options.out_dir)
+        custom = {}
+        if self.options.config_file:
+            try:
+                custom[CONFIG_KEY] = Path(self.options.config_file).read_text(encoding="utf-8")
+            except OSError as err:
+                raise BagError(self.options.config_file, f"cannot read config_file ({err.strerror})") from None
+        self.writer = BagWriter(
+            self.out_dir,
+            split_size=self.options.split_size_mb * 1_000_000 or None,
+            split_duration_s=self.options.split_duration_s or None,
+            custom_data=custom,
+            on_flush=self._flushed,
+        ).open()
+        self.log = TopicLog(self.writer, self.options.log_time, lambda: self.get_clock().now().nanoseconds)
+        self.subscriptions_by_topic: dict[str, tuple[Subscription[Any], QoSProfile]] = {}
+        self._types: dict[str, str] = {}
+        self._skipped: set[str] = set()
+        self._seen: dict[str, set[tuple[bytes, int]]] = {}
+        self._retiring: list[tuple[Subscription[Any], str, float]] = []
+        self.ready = False
+        for topic in self.options.expected():
+            known = twin_topic(topic)
+            if known is not None:
+                self._subscribe(topic, known[0], bag_qos.adapted([known[1]], keep_all=True))
+        self.discover()
+        self.create_timer(self.options.discovery_period_s, self.discover)
+        if self.options.flush_period_s > 0:
+            self.create_timer(self.options.flush_period_s, self.writer.flush)
+
+    def _flushed(self, count: int) -> None:
+        self.get_logger().debug(f"flushed {count} messages")
+
+    # ------------------------------------------------------------------------------------- subscriptions
+
+    def _offered(self, topic: str) -> list[Qos]:
+        return [bag_qos.from_rclpy(info.qos_profile) for info in self.get_publishers_info_by_topic(topic)]
+
+    def _subscribe(self, topic: str, msgtype: str, qos: QoSProfile) -> None:
+        if msgtype not in self.writer.store.types:
+            if topic not in self._skipped:
+                self._skipped.add(topic)
+                self.get_logger().warning(f"not recording {topic}: type {msgtype} unknown to the twin's typestore")
+            return
+        msg_class = bag_qos.message_class(msgtype)
+
+        def callback(data: bytes, info: MessageInfo) -> None:
+            self.on_message(topic, data, info)
+
+        sub = self.create_subscription(msg_class, topic, callback, qos, raw=True)
+        self.subscriptions_by_topic[topic] = (sub, qos)
+        self._types[topic] = msgtype
+        reliability = "reliable" if qos.reliability == ReliabilityPolicy.RELIABLE else "best effort"
+        self.get_logger().info(f"subscribed to {topic} [{msgtype}] ({reliability})")
+
+    def _resubscribe(self, topic: str, qos: QoSProfile) -> None:
+        """Switch a topic's subscription to `qos` without a gap: the old one stays for SWITCH_OVERLAP_S while
+        messages seen on both (same publisher gid and sequence number) are written once."""
+        old, _ = self.subscriptions_by_topic[topic]
+        self._seen[topic] = set()
+        self._subscribe(topic, self._types[topic], qos)
+        self._retiring.append((old, topic, time.monotonic() + SWITCH_OVERLAP_S))
+
+    def _retire(self) -> None:
+        now = time.monotonic()
+        for entry in [e for e in self._retiring if e[2] <= now]:
+            self._retiring.remove(entry)
+            self.destroy_subscription(entry[0])
+            if not any(t == entry[1] for _, t, _ in self._retiring):
+                self._seen.pop(entry[1], None)
+
+    def discover(self) -> None:
+        """One graph poll: subscribe to new matching topics, adapt QoS to the publishers, report readiness.
+
+        A twin topic subscribed best effort at start is upgraded to reliable once every publisher on it
+        is reliable (the fast mode of `up`); a reliable one is downgraded when a best-effort publisher
+        appears (it could not match)."""
+        self._retire()
+        for topic, types in self.get_topic_names_and_types():
+            if not self.options.wants(topic) or not types:
+                continue
+            offered = self._offered(topic)
+            if not offered:  # a topic known only through its subscribers has nobody to record yet
+                continue
+            current = self.subscriptions_by_topic.get(topic)
+            wanted = bag_qos.adapted(offered, keep_all=True)
+            if current is None:
+                self._subscribe(topic, types[0], wanted)
+            elif current[1].reliability != wanted.reliability or bag_qos.incompatible(current[1], offered):
+                self._resubscribe(topic, wanted)
+        if not self.ready and all(t in self.subscriptions_by_topic for t in self.options.expected()):
+            self._signal_ready()
+
+    def _signal_ready(self) -> None:
+        self.ready = True
+        topics = sorted(self.subscriptions_by_topic)
+        tmp = self.out_dir / f"{READY_FILE}.tmp"
+        tmp.write_text(json.dumps({"pid": os.getpid(), "topics": topics}) + "\n", encoding="utf-8")
+        tmp.replace(self.out_dir / READY_FILE)
+        self.get_logger().info(f"recorder ready: {len(topics)} topics into {self.out_dir}")
+
+    # ------------------------------------------------------------------------------------------ messages
+
+    def on_message(self, topic: str, data: bytes, info: MessageInfo) -> None:
+        """A raw message arrived: declare its topic on first use (offered QoS from the graph), write it."""
+        if not self.writer.is_open:
+            return
+        seen = self._seen.get(topic)
+        if seen is not None and (key := _message_key(info)) is not None:
+            if key in seen:  # the same sample through the old and the new subscription of a QoS switch
+                return
+            seen.add(key)
+        if not self.log.declared(topic):
+            self.log.declare(topic, self._types[topic], self._offered(topic))
+        self.log.write(topic, data, info.get("received_timestamp") or time.time_ns())
+
+    def close(self) -> None:
+        """Finalise the bag (summary, footer, metadata.yaml) and withdraw the ready file. Idempotent."""
+        was_open = self.writer.is_open
+        self.writer.close()
+        (self.out_dir / READY_FILE).unlink(missing_ok=True)
+        if was_open:
+            self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.out_dir}")
+
+
+def spin_recorder(
+    parameters: Sequence[Parameter[Any]] = (), duration_s: float | None = None, args: Sequence[str] | None = None
+) -> int:
+    """Init rclpy, run a Recorder (until SIGINT / SIGTERM, or `duration_s` of wall time), close the bag.
+
+    Returns the number of messages recorded. BagError (bad out_dir, ...) propagates after shutdown."""
+    rclpy.init(args=list(args) if args is not None else None)
+    node: Recorder | None = None
+    try:
+        node = Recorder(parameter_overrides=list(parameters))
+        if duration_s is None:
+            rclpy.spin(node)
+        else:
+            deadline = time.monotonic() + duration_s
+            while rclpy.ok() and time.monotonic() < deadline:
+                rclpy.spin_once(node, timeout_sec=min(0.1, max(0.0, deadline - time.monotonic())))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return node.writer.message_count if node is not None else 0
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Console script `recorder` / `ros2 run roadheader_twin recorder --ros-args -p out_dir:=DIR`."""
+    try:
+        spin_recorder(args=args if args is not None else sys.argv)
+    except BagError as err:
+        print(f"recorder: error: {err}", file=sys.stderr)
+        return err.exit_code
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

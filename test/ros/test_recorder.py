@@ -1,0 +1,149 @@
+"""The recorder node as a real process recording real publisher processes over DDS (private domain).
+
+SIGINT -> exit 0 and a complete bag holding every published message (reliable, KEEP_ALL: nothing lost),
+bit-equal, stamped in sim time, with the offered QoS; split by duration; SIGKILL mid-run ->
+`roadheader-twin bag repair` recovers every message of the chunks written, and the bag reads cleanly.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import dds_helpers
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from roadheader_twin import topics
+from roadheader_twin.cli import main as cli_main
+from roadheader_twin.io.bag_reader import bag_info, read_sensor_blocks, read_state_blocks
+
+pytestmark = pytest.mark.dds
+
+PUBLISHER = Path(__file__).with_name("bag_publisher.py")
+RECORDER = [sys.executable, "-m", "roadheader_twin.ros.recorder"]
+READY_TIMEOUT = 30.0  # s; the recorder subscribes to known twin topics without waiting for discovery
+
+
+@pytest.fixture(scope="module", autouse=True)
+def interfaces() -> None:
+    dds_helpers.ensure_interfaces_built()
+
+
+@pytest.fixture
+def env() -> Iterator[dict[str, str]]:
+    yield dds_helpers.dds_env(dds_helpers.private_domain_id())
+
+
+def start_recorder(out: Path, env: dict[str, str], *params: str) -> subprocess.Popen[str]:
+    """A recorder process on `out`; returns once it wrote its ready file."""
+    args = [*RECORDER, "--ros-args", "-p", f"out_dir:={out}", "--log-level", "recorder:=debug"]
+    for p in params:
+        args += ["-p", p]
+    proc = dds_helpers.spawn_node_process(args, env)
+    ready = out / ".recorder_ready"
+    dds_helpers.wait_until(lambda: ready.is_file() or proc.poll() is not None, READY_TIMEOUT, "recorder ready")
+    assert proc.poll() is None, dds_helpers.stop_process_group(proc)
+    assert topics.ROTOR_STATE in json.loads(ready.read_text())["topics"]
+    return proc
+
+
+def publish(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
+    return dds_helpers.spawn_node_process([sys.executable, str(PUBLISHER), *args], env)
+
+
+def read_until(proc: subprocess.Popen[str], prefix: str, timeout: float = 60.0) -> tuple[int, str]:
+    """Read the process' output until a line "<prefix> <n>"; returns n and the output so far."""
+    assert proc.stdout is not None
+    seen, deadline = "", time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        seen += line
+        if line.startswith(prefix + " "):
+            return int(line.split()[1]), seen
+    raise AssertionError(f"no {prefix} line:\n{seen}")
+
+
+def test_sigint_bag_is_complete_with_every_message(tmp_path: Path, env: dict[str, str]) -> None:
+    out = tmp_path / "rec"
+    recorder = start_recorder(out, env, "split_duration_s:=0.5")
+    n_state, n_accel = 150, 40
+    state_pub = publish(env, "--topic", topics.ROTOR_STATE, "--count", str(n_state), "--rate", "300")
+    accel_pub = publish(env, "--topic", topics.ACCELERATION, "--count", str(n_accel), "--rate", "100",
+                        "--best-effort", "--depth", "5")
+    t_start_ns = time.time_ns()
+    try:
+        assert read_until(state_pub, "PUBLISHED")[0] == n_state  # reliable: every reader acknowledged
+        assert read_until(accel_pub, "PUBLISHED")[0] == n_accel
+        time.sleep(0.5)  # best effort has no acknowledgement: give the last samples time to arrive
+    finally:
+        dds_helpers.stop_process_group(state_pub)
+        dds_helpers.stop_process_group(accel_pub)
+    recorder.send_signal(signal.SIGINT)
+    log, _ = recorder.communicate(timeout=20)
+    assert recorder.returncode == 0, log
+    assert not (out / ".recorder_ready").exists()
+
+    info = bag_info(out)  # complete: reads through the summaries of every file
+    assert len(info.files) >= 3  # 1.5 s of sim time split every 0.5 s
+    state_topic = info.topic(topics.ROTOR_STATE)
+    assert state_topic.count == n_state
+    # the offered QoS as the graph reports it (rmw does not tell a publisher's history / depth: UNKNOWN, 0)
+    assert [q.reliability.name for q in state_topic.qos] == ["RELIABLE"]
+    assert state_topic.qos[0].durability.name == "VOLATILE"
+    assert state_topic.type_hash.startswith("RIHS01_")
+    block = read_state_blocks(out)  # contiguous: no gap, no duplicate
+    assert block.first_index == 0 and len(block) == 100 * n_state
+    accel_topic = info.topic(topics.ACCELERATION)
+    assert [q.reliability.name for q in accel_topic.qos] == ["BEST_EFFORT"]
+    assert 0.9 * n_accel <= accel_topic.count <= n_accel  # best effort on localhost: expect all
+    assert read_sensor_blocks(out).first_index == 0 or accel_topic.count < n_accel
+
+    # log time = the header stamp (sim time of the block's first sample); publish time = wall receive time
+    state_messages = []
+    for path in out.glob("*.mcap"):
+        with path.open("rb") as stream:
+            reader = make_reader(stream)
+            state_messages += [m for _s, c, m in reader.iter_messages() if c.topic == topics.ROTOR_STATE]
+    state_messages.sort(key=lambda m: m.publish_time)  # receive order
+    assert [m.log_time for m in state_messages] == [k * 10_000_000 for k in range(n_state)]  # 100 x 0.1 ms
+    assert t_start_ns - 30e9 < state_messages[0].publish_time < state_messages[-1].publish_time < time.time_ns()
+
+
+def test_sigkill_then_cli_repair_recovers_the_written_chunks(
+    tmp_path: Path, env: dict[str, str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "killed"
+    recorder = start_recorder(out, env, "flush_period_s:=0.2")
+    pub = publish(env, "--topic", topics.ROTOR_STATE, "--count", "0", "--rate", "300", "--ack-every", "25")
+    try:
+        acked = 0
+        while acked < 200:
+            acked, _ = read_until(pub, "ACKED")
+        time.sleep(0.6)  # > 2 flush periods: everything acknowledged so far is in a chunk on disk
+        recorder.send_signal(signal.SIGKILL)
+        log, _ = recorder.communicate(timeout=10)
+    finally:
+        dds_helpers.stop_process_group(pub)
+        dds_helpers.stop_process_group(recorder)
+    assert recorder.returncode == -signal.SIGKILL
+    flushed = [int(n) for n in re.findall(r"flushed (\d+) messages", log)]
+    assert flushed, log
+
+    assert cli_main(["bag", "repair", str(out)]) == 0
+    assert "recovered" in capsys.readouterr().out
+    info = bag_info(out)
+    recovered = info.topic(topics.ROTOR_STATE).count
+    assert recovered >= max(flushed[-1], acked) > 0
+    block = read_state_blocks(out)  # a gap-free prefix of what was published
+    assert block.first_index == 0 and len(block) == 100 * recovered
+    assert np.isfinite(block.q).all()
