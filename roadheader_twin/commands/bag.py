@@ -75,7 +75,7 @@ def _qos_text(topic: TopicInfo) -> str:
         return "-"
     q = topic.qos[0]
     reliability = q.reliability.name.lower().replace("_", " ")
-    history = "keep all" if q.history.name == "KEEP_ALL" else f"keep last {q.depth}"
+    history = {"KEEP_ALL": "keep all", "KEEP_LAST": f"keep last {q.depth}"}.get(q.history.name, "history unknown")
     more = f" (+{len(topic.qos) - 1} more)" if len(topic.qos) > 1 else ""
     return f"{reliability}, {history}, {q.durability.name.lower().replace('_', ' ')}{more}"
 

@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+import rclpy.logging
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -287,8 +288,8 @@ class Recorder(Node):
         was_open = self.writer.is_open
         self.writer.close()
         (self.out_dir / READY_FILE).unlink(missing_ok=True)
-        if was_open:
-            self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.out_dir}")
+        if was_open:  # after a SIGINT the context is gone: log without /rosout
+            rclpy.logging.get_logger(NODE_NAME).info(f"bag closed: {self.writer.message_count} messages in {self.out_dir}")
 
 
 def spin_recorder(
