@@ -41,6 +41,7 @@ from roadheader_twin.ros import bag_qos
 NODE_NAME = "player"
 CLOCK = "/clock"
 MAX_SLEEP_S = 0.05  # sleep in slices this long, so a shutdown is noticed within them
+MATCH_SETTLE_S = 0.25  # after our side matched, time for the readers to match their side (best effort)
 
 
 @dataclass(frozen=True)
@@ -190,6 +191,7 @@ class Player(Node):
         pubs = [p for t, p in self.publishers_by_topic.items() if t != CLOCK]
         while time.monotonic() < deadline and rclpy.ok(context=self.context):
             if all(p.get_subscription_count() > 0 for p in pubs):
+                time.sleep(MATCH_SETTLE_S)
                 return
             time.sleep(0.02)
 
