@@ -60,6 +60,9 @@ def _k(k: int) -> str:
     return "" if k == 1 else f"{k}·"
 
 
+KIND_PRIORITY = {"natural": 0, "rotation": 1, "bearing": 2, "mesh": 3}
+
+
 def candidate_lines(
     rotation_hz: float,
     *,
@@ -91,14 +94,20 @@ def candidate_lines(
 def label_frequency(
     frequency: float, lines: Sequence[Line], tolerance_hz: float
 ) -> tuple[str, tuple[str, ...]]:
-    """(nearest label within `tolerance_hz`, all labels within it sorted by distance) or ("broadband", ())."""
+    """(likeliest label within `tolerance_hz`, all labels within it) or ("broadband", ()).
+
+    Within the tolerance a natural frequency of the model is the likeliest source, then a rotation order, a
+    bearing line and last a mesh sideband (with f_r < 1 Hz the sidebands f_m +- k f_r fill the whole band
+    around f_m, so they are only the answer when nothing else is near); ties go to the nearest line.
+    """
     near = sorted(
-        (abs(ln.frequency - frequency), i) for i, ln in enumerate(lines)
+        (KIND_PRIORITY.get(ln.kind, len(KIND_PRIORITY)), abs(ln.frequency - frequency), i)
+        for i, ln in enumerate(lines)
         if abs(ln.frequency - frequency) <= tolerance_hz
     )
     if not near:
         return BROADBAND, ()
-    labels = tuple(dict.fromkeys(lines[i].label for _, i in near))
+    labels = tuple(dict.fromkeys(lines[i].label for _, _, i in near))
     return labels[0], labels
 
 
