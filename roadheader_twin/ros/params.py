@@ -26,6 +26,7 @@ from rclpy.node import Node
 
 from roadheader_twin.config import SCHEMA, TwinConfig, load_config
 from roadheader_twin.errors import ConfigError, TwinError
+from roadheader_twin.model.step_control import resolve_step
 
 MODES = ("paced", "fast")
 CONFIG_PREFIX = "config."
@@ -171,6 +172,7 @@ def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
             config = load_config(values["condition"], [*changed, *overrides])
         except ConfigError as error:
             raise ParameterError(_config_param_message(str(error), changed)) from None
+    config = resolve_step(config)  # integrator.step_control: every node runs the step simulate would run
     return NodeSettings(
         condition=values["condition"],
         overrides=overrides,
