@@ -1,0 +1,83 @@
+"""`roadheader-twin compare` and `export-uff` on a simulate folder and on the sample bag."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import pyuff
+
+from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.cli import main
+from roadheader_twin.io.lms import read_uff
+from roadheader_twin.io.sources import load_twin_channels
+
+SAMPLE = Path(__file__).resolve().parents[2] / "bags" / "fp6_sample"
+
+
+@pytest.fixture(scope="module")
+def sim_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("cli") / "run"
+    assert main(["simulate", "--duration", "2", "--seed", "2", "--out", str(out), "--no-bag"]) == 0
+    return out
+
+
+def _check_report(out: Path, printed: str, rate: float) -> dict[str, Any]:
+    report = out / "report.html"
+    assert f"report: {report.resolve()}" in printed  # compare says where the report is
+    assert report.is_file() and (out / "stats.json").is_file()
+    stats: dict[str, Any] = json.loads((out / "stats.json").read_text())
+    assert [row["channel"] for row in stats["stats"]] == list(ACCELERATION_CHANNELS)
+    assert stats["condition"]["speed_rpm"] == 55.0 and stats["condition"]["name"] == "fp6"
+    assert stats["conventions"]["natural_frequencies"]  # modes passed for the peak labels
+    assert f"{rate:g} Hz" in printed
+    html = report.read_text()
+    assert "data:image/png;base64," in html and "psd_head_ax" in str(stats["figures"])
+    return stats
+
+
+def test_compare_simulate_folder(sim_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "report"
+    assert main(["compare", str(sim_dir), "--reference", "paper", "--out", str(out)]) == 0
+    stats = _check_report(out, capsys.readouterr().out, 10000.0)
+    assert len(stats["poincare"]) == 2  # head x and y phase portraits
+
+
+def test_compare_sample_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "report"
+    assert main(["compare", str(SAMPLE), "--out", str(out)]) == 0
+    stats = _check_report(out, capsys.readouterr().out, 2048.0)
+    assert stats["poincare"] == []  # no RotorState in the sample: no phase portraits
+
+
+def test_export_uff_ascii_with_psd_reads_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "twin.uff"
+    assert main(["export-uff", str(SAMPLE), "--out", str(path)]) == 0
+    assert str(path) in capsys.readouterr().out
+    sets = pyuff.UFF(str(path)).read_sets()
+    assert [s["func_type"] for s in sets] == [1] * 7 + [9] * 7  # time records, then PSDs
+    channels, _, _ = load_twin_channels(SAMPLE)
+    back = read_uff(path)
+    assert [c.name for c in back.channels] == [c.name for c in channels]
+    for a, b in zip(back.channels, channels, strict=True):
+        assert a.sample_rate == b.sample_rate and a.unit == b.unit and a.direction == b.direction
+        np.testing.assert_allclose(a.data, b.data, rtol=1e-10, atol=1e-12 * np.abs(b.data).max())
+    assert len(back.spectra) == 7 and back.spectra[0].unit == "(m/s^2)^2/Hz"
+
+
+def test_export_uff_binary_time_only_is_exact(sim_dir: Path, tmp_path: Path) -> None:
+    path = tmp_path / "twin.uff"
+    assert main(["export-uff", str(sim_dir), "--out", str(path), "--binary", "--no-psd"]) == 0
+    back = read_uff(path)
+    channels, _, _ = load_twin_channels(sim_dir)
+    assert back.spectra == [] and len(back.channels) == 7
+    assert all(a.data.tobytes() == b.data.tobytes() for a, b in zip(back.channels, channels, strict=True))
+
+
+def test_bad_source_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["compare", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "not a simulate output folder" in err[0]
