@@ -289,7 +289,8 @@ class Recorder(Node):
         self.writer.close()
         (self.out_dir / READY_FILE).unlink(missing_ok=True)
         if was_open:  # after a SIGINT the context is gone: log without /rosout
-            rclpy.logging.get_logger(NODE_NAME).info(f"bag closed: {self.writer.message_count} messages in {self.out_dir}")
+            count = self.writer.message_count
+            rclpy.logging.get_logger(NODE_NAME).info(f"bag closed: {count} messages in {self.out_dir}")
 
 
 def spin_recorder(
