@@ -75,16 +75,21 @@ DAMAGES: dict[str, Callable[[Path], object]] = {
 }
 
 
-@pytest.mark.parametrize("damage", sorted(DAMAGES))
-@pytest.mark.parametrize("command", ["info", "play", "compare", "export-uff"])
+# `bag info` and the start of `play` read the files' summaries only (as ros2 bag info does): garbage inside a
+# chunk is not theirs to find until they decode it (play does: test_child_process_one_line_no_traceback).
+DAMAGE_CASES = [
+    (damage, command)
+    for damage in sorted(DAMAGES)
+    for command in ("info", "play", "compare", "export-uff")
+    if not (damage == "corrupt" and command in ("info", "play"))
+]
+
+
+@pytest.mark.parametrize(("damage", "command"), DAMAGE_CASES)
 def test_damaged_bag_is_one_line_exit_2(
     damage: str, command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """`bag info` and the start of `play` read the files' summaries only (as ros2 bag info does), so garbage
-    inside a chunk is found by what decodes the chunks: compare, export-uff, and play when it gets there
-    (test_child_process_one_line_no_traceback)."""
-    if damage == "corrupt" and command in ("info", "play"):
-        pytest.skip("the summary is intact; the chunk is only read when its messages are")
+    """A damaged bag given to any command that reads it: one stderr line naming the bag, exit 2."""
     bag = _copy(tmp_path)
     DAMAGES[damage](bag)
     argv = {
