@@ -25,6 +25,7 @@ from roadheader_twin.analysis.spectra import (
     DEFAULT_DECIMATE_HZ,
     db_reference_text,
     n_segments,
+    resampled_size,
     to_db,
     welch_psd,
 )
@@ -65,8 +66,10 @@ def _level_at(spectrum: Spectrum, f: float) -> float:
 def _n_averages(ch: Channel, spec: Spectrum, opts: Mapping[str, Any]) -> int:
     """Welch averages behind `spec` (record and segment length at the decimated rate)."""
     target = opts.get("decimate_to_hz", DEFAULT_DECIMATE_HZ)
-    fs = ch.sample_rate if target is None else min(ch.sample_rate, float(target))
-    return n_segments(round(ch.duration * fs), round(fs / spec.resolution), float(opts.get("overlap", 0.5)))
+    n, fs = len(ch.data), ch.sample_rate
+    if target is not None:
+        n, fs = resampled_size(n, fs, float(target))
+    return n_segments(n, round(fs / spec.resolution), float(opts.get("overlap", 0.5)))
 
 
 def state_pairs(states: Mapping[str, Channel]) -> list[tuple[Channel, Channel | None]]:

@@ -44,13 +44,29 @@ def to_db(values: FloatArray, reference: float = DB_REFERENCE) -> FloatArray:
     return np.asarray(10.0 * np.log10(np.maximum(values, 1e-300) / reference), dtype=np.float64)
 
 
+def _resample_ratio(sample_rate: float, target_hz: float) -> Fraction | None:
+    """up/down of `resample_to`, None when it leaves the data alone (`sample_rate` <= `target_hz`)."""
+    if sample_rate <= target_hz * (1.0 + 1e-12):
+        return None
+    return Fraction(target_hz / sample_rate).limit_denominator(10000)
+
+
+def resampled_size(n_samples: int, sample_rate: float, target_hz: float) -> tuple[int, float]:
+    """(samples, rate) that `resample_to` returns for a record of `n_samples` at `sample_rate`."""
+    ratio = _resample_ratio(sample_rate, target_hz)
+    if ratio is None:
+        return n_samples, sample_rate
+    up, down = ratio.numerator, ratio.denominator
+    return -(-n_samples * up // down), sample_rate * up / down  # resample_poly: ceil(n * up / down)
+
+
 def resample_to(data: FloatArray, sample_rate: float, target_hz: float) -> tuple[FloatArray, float]:
     """FIR anti-alias filter and resample to `target_hz` (rational ratio, polyphase, zero delay).
 
     Returns (data, new rate). Nothing happens if `sample_rate` <= `target_hz`."""
-    if sample_rate <= target_hz * (1.0 + 1e-12):
+    ratio = _resample_ratio(sample_rate, target_hz)
+    if ratio is None:
         return data, sample_rate
-    ratio = Fraction(target_hz / sample_rate).limit_denominator(10000)
     out = signal.resample_poly(data, ratio.numerator, ratio.denominator, window=("kaiser", 8.0))
     return np.asarray(out, dtype=np.float64), sample_rate * ratio.numerator / ratio.denominator
 

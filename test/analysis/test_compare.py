@@ -5,12 +5,14 @@ from __future__ import annotations
 import base64
 import json
 import math
+from fractions import Fraction
 from html.parser import HTMLParser
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from scipy import signal
 from synthetic import FR_55RPM, sines
 
 from roadheader_twin.analysis.compare import run_compare
@@ -205,3 +207,30 @@ def test_paper_reference_cases() -> None:
     assert load_paper_reference("no_load").channels["head.ay"].stats.rms == 5.00  # type: ignore[union-attr]
     with pytest.raises(ValueError, match="unknown paper case"):
         load_paper_reference("fp12")
+
+
+@pytest.mark.parametrize(
+    ("fs", "duration", "psd_options"),
+    [
+        (10_000.0, 2.0001, {}),  # `up --duration 2`: 20001 states, shorter than the 4 s segment
+        (10_000.0, 20.0001, {}),  # A-N8: 9 averages
+        (2048.0, 4.0, {"resolution_hz": 1.0}),  # the virtual accelerometer's rate, decimated by 125/256
+        (10_000.0, 3.0, {"decimate_to_hz": None, "resolution_hz": 1.0}),
+    ],
+)
+def test_n_averages_is_the_number_of_welch_segments(
+    tmp_path: Path, fs: float, duration: float, psd_options: dict[str, Any]
+) -> None:
+    ch = sines("head.ax", [(1.0, 45.0)], fs=fs, duration=duration, noise_std=0.1)
+    result = run_compare([ch], None, "paper", tmp_path, {"fr_hz": FR_55RPM, "psd_options": psd_options})
+    target = psd_options.get("decimate_to_hz", 1000.0)
+    rate = fs if target is None else target
+    data = ch.data if target is None else signal.resample_poly(ch.data, *_ratio(fs, target))
+    nperseg = round(rate / result["peaks"][0]["twin_resolution_hz"])
+    _, times, _ = signal.spectrogram(data, rate, window="hann", nperseg=nperseg, noverlap=nperseg // 2)
+    assert result["peaks"][0]["n_averages"] == len(times) >= 1  # the segments scipy's Welch averages
+
+
+def _ratio(fs: float, target: float) -> tuple[int, int]:
+    r = Fraction(target / fs).limit_denominator(10000)
+    return r.numerator, r.denominator
