@@ -145,6 +145,52 @@ def _chi2_factors(
             out_y[n, i] = y if y > 0.0 else 0.0
 
 
+@jit
+def _chi2_factors_streamed(
+    rng: np.random.Generator,
+    rho: float,
+    eta3_ar1: bool,
+    v_z: float,
+    v_y: float,
+    r_zy: float,
+    square: FloatArray,
+    out_z: Float32Array,
+    out_y: Float32Array,
+) -> None:
+    """The same factors as _chi2_factors, drawing e1, e2, e3 one after the other straight from `rng`.
+
+    Pass 1 draws e1 and keeps xi1^2 in `square`; pass 2 draws e2 and turns it into Z_cp (eq 3) and Z; pass 3
+    draws e3 and gives Y. The draws are numpy's own stream in numpy's order (A-N5), without three arrays.
+    """
+    n_load, n_picks = square.shape
+    gain = math.sqrt(1.0 - rho * rho)
+    r2 = rho * rho
+    gain2 = math.sqrt(1.0 - r2 * r2)
+    cross = math.sqrt(1.0 - r_zy * r_zy)
+    state = np.empty(n_picks)
+    for n in range(n_load):  # pass 1: e1 -> xi1 (E-L2)
+        for i in range(n_picks):
+            e = rng.standard_normal()
+            state[i] = e if n == 0 else gain * e + rho * state[i]
+            square[n, i] = state[i] * state[i]
+    for n in range(n_load):  # pass 2: e2 -> xi2 -> Z_cp = xi1^2 + xi2^2 - 2 and Z (E-L1, E-L3)
+        for i in range(n_picks):
+            e = rng.standard_normal()
+            state[i] = e if n == 0 else gain * e + rho * state[i]
+            z_cp = square[n, i] + state[i] * state[i] - 2.0
+            square[n, i] = z_cp
+            out_z[n, i] = 1.0 + v_z * z_cp / 2.0
+    for n in range(n_load):  # pass 3: e3 -> eta3 (A-L5) and Y (E-L3b)
+        for i in range(n_picks):
+            e = rng.standard_normal()
+            if eta3_ar1:
+                state[i] = e if n == 0 else gain2 * e + r2 * state[i]
+            else:
+                state[i] = e
+            y = 1.0 + v_y * (r_zy * square[n, i] / 2.0 + cross * state[i])
+            out_y[n, i] = y if y > 0.0 else 0.0
+
+
 def generate_factors(config: TwinConfig, model: LoadModel, n_load: int, seed: int) -> PickFactors:
     """Draw e1, e2, e3 of shape (n_load, n_picks) in that order from default_rng(seed) (A-N5).
 
@@ -153,17 +199,23 @@ def generate_factors(config: TwinConfig, model: LoadModel, n_load: int, seed: in
     """
     rng = np.random.default_rng(seed)
     shape = (n_load, model.layout.n_picks)
+    load = config.load
+    z = np.empty(shape, dtype=np.float32)
+    y = np.empty(shape, dtype=np.float32)
+    if load.rho_mode == "ou":
+        rho_ou = math.exp(-model.alpha * load.dt / 2.0)  # E-L2, A-N2
+        _chi2_factors_streamed(
+            rng, rho_ou, load.eta3_mode == "ar1", load.V_Z, load.V_Y, load.R_ZY, np.empty(shape), z, y
+        )
+        return PickFactors(z=z, y=y)
     e1 = rng.standard_normal(shape)
     e2 = rng.standard_normal(shape)
     e3 = rng.standard_normal(shape)
-    load = config.load
     per_sample = load.rho_mode == "uniform"
     if per_sample:
         rho = rng.uniform(0.0, 1.0, shape)
     else:
         rho = np.full((1, 1), math.exp(-model.alpha * load.dt / 2.0))  # E-L2, A-N2
-    z = np.empty(shape, dtype=np.float32)
-    y = np.empty(shape, dtype=np.float32)
     _chi2_factors(e1, e2, e3, rho, per_sample, load.eta3_mode == "ar1", load.V_Z, load.V_Y, load.R_ZY, z, y)
     return PickFactors(z=z, y=y)
 
