@@ -2,8 +2,9 @@
 
 Measures, for fp6 and fp10:
   * the full model at the spec's dt = 25 us (A-N1), the 20 s default run (20.5 s simulated),
-  * the larger-step options (dt = 125 us and 250 us, every step recorded), with the head RMS
-    difference against the dt = 25 us run printed next to the speed,
+  * the accuracy-controlled larger step (integrator.step_control=period_error: 250 us at the default 2 %
+    period-error bound, 125 us at 1 %), with the head RMS difference against the dt = 25 us run printed
+    next to the speed,
   * a plain-Python baseline of the same kernel (NUMBA_DISABLE_JIT=1) on a short run.
 wall time covers load generation, integration and the sensor model; compilation (or the cache load) and
 the one-off model assembly (static equilibrium for A-D1) are reported apart.
@@ -27,9 +28,9 @@ from roadheader_twin.simulate import run, summary
 
 OPTIONS = {
     "dt=25us (spec)": [],
-    "step_control=period_error (1 %)": ["integrator.step_control=period_error"],
-    "dt=125us": ["integrator.dt=1.25e-4", "integrator.output_every=1"],
-    "dt=250us": ["integrator.dt=2.5e-4", "integrator.output_every=1"],
+    "step_control=period_error (2 %, -> 250 us)": ["integrator.step_control=period_error"],
+    "step_control, period_error 1 % (-> 125 us)": ["integrator.step_control=period_error",
+                                                   "integrator.period_error=0.01"],
 }
 HEAD = ("head.ax", "head.ay")
 

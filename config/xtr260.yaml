@@ -70,7 +70,7 @@ load:
 
 integrator:
   method: newmark        # Newmark average acceleration + full Newton [A-N1]
-  dt: 2.5e-5             # s [A-N1]; must divide load.dt; 1.25e-4 is the fast, accuracy-checked option
+  dt: 2.5e-5             # s [A-N1]; must divide load.dt; see step_control for the fast, accuracy-controlled step
   tolerance: 1.0e-13     # m or rad, Newton stops when max|dq| < tolerance [A-N1]
   max_iterations: 12     # -, Newton iterations before the step is declared diverged
   output_every: 4        # steps between recorded samples (4 x 25 us = 10 kHz) [A-N7]
@@ -78,7 +78,7 @@ integrator:
   max_displacement: 0.01 # m, a lateral displacement beyond this is non-physical: the run stops
   step_control: fixed    # fixed: dt as set | period_error: the largest load.dt/k keeping the period error
                          # (w dt)^2/12 of every linearised mode below control_band_hz under period_error
-  period_error: 0.01     # -, bound of the relative period error with step_control: period_error
+  period_error: 0.02     # -, bound of the relative period error with step_control: period_error (-> 250 us)
   control_band_hz: 400.0 # Hz, modes that must be resolved to period_error (the head and spindle modes)
 
 sensor:

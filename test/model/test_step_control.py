@@ -35,7 +35,7 @@ def test_chosen_step_is_the_largest_divisor_meeting_the_bound(bound: float) -> N
 def test_controlled_run_keeps_the_head_rms_within_one_percent() -> None:
     reference = summary(run(load_config("fp6"), seed=1, duration=3.0))
     fast = run(load_config("fp6", CONTROLLED), seed=1, duration=3.0)
-    assert fast.config.integrator.dt == pytest.approx(1.25e-4)
+    assert fast.config.integrator.dt == pytest.approx(2.5e-4)  # 301 Hz mode: (w dt)^2/12 = 1.9 % < 2 %
     data = summary(fast)
     for name in ("head.ax", "head.ay"):
         assert data["channels"][name]["rms"] == pytest.approx(reference["channels"][name]["rms"], rel=0.01)
