@@ -16,15 +16,20 @@ endian), then int32 sec and uint32 nanosec.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import struct
 from collections.abc import Sequence
 from typing import Any
 
+from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
 from rclpy.duration import Duration
+from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Nodetype, Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.typesys.store import Typestore
+
+from roadheader_twin.errors import BagError
 
 KEEP_ALL_DEPTH = 0  # depth is ignored for KEEP_ALL
 _STAMP_TYPES = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
@@ -109,3 +114,29 @@ def message_class(msgtype: str) -> Any:
     """The rclpy message class of "pkg/msg/Name" (what rosidl_runtime_py's get_message does)."""
     package, kind, name = msgtype.split("/")
     return getattr(importlib.import_module(f"{package}.{kind}"), name)
+
+
+_KIND_TEXT = {bool: "true or false", int: "an integer", float: "a number", str: "a string", tuple: "a string array"}
+
+
+def declare_options(node: Node, defaults: Any) -> dict[str, Any]:
+    """Declare one parameter per field of the options dataclass `defaults` and read it, type-checked.
+
+    Dynamically typed, so that a wrong type is our one-line BagError ("parameter rate = 2: ...") and not
+    rclpy's traceback; an integer is accepted for a float, a tuple field is a string array."""
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(defaults):
+        default = getattr(defaults, f.name)
+        kind = type(default)
+        descriptor = ParameterDescriptor(dynamic_typing=True, read_only=True)
+        value = node.declare_parameter(f.name, list(default) if kind is tuple else default, descriptor).value
+        if value is None:
+            value = default
+        if kind is float and type(value) is int:
+            value = float(value)
+        elif kind is tuple and isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
+            value = tuple(value)
+        if type(value) is not kind:
+            raise BagError(node.get_name(), f"parameter {f.name} = {value!r}: expected {_KIND_TEXT[kind]}")
+        values[f.name] = value
+    return values

@@ -135,20 +135,8 @@ class PlayResult:
         return self.bag_s / self.wall_s if self.wall_s > 0 else float("inf")
 
 
-def _string_array(node: Node, name: str) -> tuple[str, ...]:
-    """Declare a string-array parameter without a default (an empty list has no type) and read it."""
-    value: Any = node.declare_parameter(name, Parameter.Type.STRING_ARRAY).value
-    return tuple(value or ())
-
-
 def _options_from_parameters(node: Node) -> PlayOptions:
-    defaults = PlayOptions(bag="")
-    values: dict[str, Any] = {}
-    for name in PlayOptions.__dataclass_fields__:
-        if name == "topics":
-            values[name] = _string_array(node, name)
-        else:
-            values[name] = node.declare_parameter(name, getattr(defaults, name)).value
+    values = bag_qos.declare_options(node, PlayOptions(bag=""))
     if not values["bag"]:
         raise BagError("player", "parameter bag (the bag directory to play) is required")
     for name in ("rate", "start_offset", "clock_rate_hz", "wait_for_subscribers_s"):

@@ -140,24 +140,18 @@ class TopicLog:
         return topic in self._stamped
 
 
-def _string_array(node: Node, name: str) -> tuple[str, ...]:
-    """Declare a string-array parameter without a default (an empty list has no type) and read it."""
-    value: Any = node.declare_parameter(name, Parameter.Type.STRING_ARRAY).value
-    return tuple(value or ())
-
-
 def _options_from_parameters(node: Node) -> RecorderOptions:
-    """Declare the node's parameters and read them into RecorderOptions."""
-    defaults = RecorderOptions(out_dir="")
-    declared: dict[str, Any] = {}
-    for name in RecorderOptions.__dataclass_fields__:
-        default = getattr(defaults, name)
-        if name == "topics":
-            declared[name] = _string_array(node, name)
-        else:
-            declared[name] = node.declare_parameter(name, default).value
+    """Declare the node's parameters and read them into RecorderOptions (checked before any file exists)."""
+    declared = bag_qos.declare_options(node, RecorderOptions(out_dir=""))
     if not declared["out_dir"]:
         raise BagError("recorder", "parameter out_dir (the bag directory to create) is required")
+    if declared["log_time"] not in LOG_TIMES:
+        raise BagError("recorder", f"parameter log_time = {declared['log_time']!r}: expected {' or '.join(LOG_TIMES)}")
+    if not declared["discovery_period_s"] > 0:
+        raise BagError("recorder", f"parameter discovery_period_s = {declared['discovery_period_s']}: expected > 0")
+    for name in ("split_size_mb", "split_duration_s"):
+        if declared[name] < 0:
+            raise BagError("recorder", f"parameter {name} = {declared[name]}: expected >= 0 (0 = no split)")
     return RecorderOptions(**declared)
 
 

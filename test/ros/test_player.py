@@ -185,3 +185,18 @@ def test_loop_plays_every_message_again_until_sigint(
     assert proc.returncode == 0, output
     seen = [t for _, t in listener.on(topics.CLOCK)]
     assert seen[: 2 * len(times)] == times + times  # reliable: the whole bag, then the whole bag again
+
+
+@pytest.mark.parametrize(
+    ("param", "code"),
+    [("rate:=abc", 2), ("loop:=1", 2), (f"topics:={IMU_HEAD}", 2), ("rate:=-1.0", 2), ("rate:=0", 0)],
+)
+def test_parameter_types_one_line_error_and_integer_for_float(domain: int, param: str, code: int) -> None:
+    # `-p rate:=0` (an integer, unpaced) and `start_offset:=4` are what a user types: accepted as floats
+    args = [*PLAYER, "--ros-args", "-p", f"bag:={SAMPLE}", "-p", "start_offset:=4", "-p", param]
+    proc = subprocess.run(args, env=dds_helpers.dds_env(domain), capture_output=True, text=True, timeout=60)
+    assert proc.returncode == code, proc.stderr
+    assert "Traceback" not in proc.stderr
+    if code:
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("player: error:") and param.partition(":=")[0] in lines[0]

@@ -147,3 +147,22 @@ def test_sigkill_then_cli_repair_recovers_the_written_chunks(
     block = read_state_blocks(out)  # a gap-free prefix of what was published
     assert block.first_index == 0 and len(block) == 100 * recovered
     assert np.isfinite(block.q).all()
+
+
+@pytest.mark.parametrize(
+    "param",
+    ["log_time:=foo", "split_size_mb:=1.5", "split_duration_s:=-3.0", "discovery_period_s:=-1.0", "topics:=/clock"],
+)
+def test_bad_parameter_is_one_line_exit_2_and_leaves_no_bag(
+    tmp_path: Path, env: dict[str, str], param: str
+) -> None:
+    out = tmp_path / "bag"
+    proc = subprocess.run(
+        [*RECORDER, "--ros-args", "-p", f"out_dir:={out}", "-p", param],
+        env=env, capture_output=True, text=True, timeout=60,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("recorder: error:") and param.partition(":=")[0] in lines[0]
+    assert not out.exists()  # checked before the bag directory is created
