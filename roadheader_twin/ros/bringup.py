@@ -35,6 +35,7 @@ from typing import Any
 import yaml
 
 from roadheader_twin.config import load_config
+from roadheader_twin.errors import BagError
 
 PRODUCERS = ("virtual_accelerometer", "rotor_simulator", "load_generator")  # start order: downstream first
 RECORDER = "recorder"
@@ -272,8 +273,12 @@ def _sigterm_as_interrupt() -> Iterator[None]:
 
 
 def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) -> RunReport:
-    """Run the twin's nodes until the end of the run (or Ctrl-C); the report. ConfigError before any start."""
+    """Run the twin's nodes until the end of the run (or Ctrl-C); the report. ConfigError, or BagError for an
+    existing DIR/bag of --record, before any start."""
     config = load_config(options.condition, options.overrides)  # fail fast, one line, exit 2
+    if options.record_dir is not None and (Path(options.record_dir) / "bag").exists():
+        # before DIR/logs is written: an earlier run's logs stay with its bag
+        raise BagError(Path(options.record_dir) / "bag", "exists already, not overwriting (use another --record DIR)")
     base = options.log_dir or (options.record_dir / "logs" if options.record_dir else None)
     log_dir = Path(base) if base else Path(tempfile.mkdtemp(prefix="roadheader_twin_up_"))
     log_dir.mkdir(parents=True, exist_ok=True)

@@ -210,3 +210,22 @@ def test_up_record_fast_bag_equals_simulate(tmp_path: Path) -> None:
     assert states.qdd.tobytes() == ref.state().qdd.tobytes()
     assert loads.z_factor.tobytes() == np.concatenate([b.z_factor for b in ref.loads]).tobytes()
     assert _processes_of_run(proc.pid) == []
+
+
+def test_up_record_into_an_existing_bag_keeps_the_earlier_logs(tmp_path: Path) -> None:
+    """`up --record DIR` twice: the second stops with one line and exit 2 before it starts a node or writes
+    DIR/logs, so the first run's bag keeps its logs (config.yaml, node logs, report.json)."""
+    (tmp_path / "bag").mkdir()
+    (tmp_path / "logs").mkdir()
+    (tmp_path / "logs" / "report.json").write_text("first run")
+    env = pipeline_helpers.node_env(dds_helpers.private_domain_id())
+    result = subprocess.run(
+        [*UP, "--mode", "fast", "--duration", "0.2", "--record", str(tmp_path)],
+        env=env, capture_output=True, text=True, timeout=120, check=False,
+    )
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert result.stderr.strip().splitlines() == [
+        f"roadheader-twin: error: {tmp_path / 'bag'}: exists already, not overwriting (use another --record DIR)"
+    ]
+    assert sorted(p.name for p in (tmp_path / "logs").iterdir()) == ["report.json"]
+    assert (tmp_path / "logs" / "report.json").read_text() == "first run"
