@@ -22,6 +22,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         record_dir=Path(args.record) if args.record else None,
         log_dir=Path(args.log_dir) if args.log_dir else None,
         domain_id=args.domain_id,
+        run_timeout=args.timeout,
     )
     return run_bringup(options).exit_code
 
@@ -44,4 +45,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--domain-id", type=int, help="ROS_DOMAIN_ID of the nodes (default: inherited, else 1 + pid %% 101)"
     )
     up.add_argument("--no-random", action="store_true", help="drive with the mean pick loads")
+    up.add_argument(
+        "--timeout",
+        type=positive_float,
+        help="fast mode: wall-clock s after which an unfinished run is stopped and reported failed "
+        "(default max(600, 10 x sim time))",
+    )
     up.set_defaults(handler=cmd_up)

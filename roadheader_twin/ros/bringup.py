@@ -63,6 +63,7 @@ class BringupOptions:
     drain_timeout: float = 10.0  # s for the nodes to end by themselves after Ctrl-C or a failure
     stop_timeout: float = 5.0  # s per escalation step (SIGINT, SIGTERM, SIGKILL)
     ready_timeout: float = 60.0  # s for the recorder's ready file / the nodes' subscribers
+    run_timeout: float | None = None  # s of wall time for a fast run (None: max(600, 10 x sim time))
 
 
 @dataclass
@@ -296,7 +297,10 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
             try:
                 _start_all(sup, options, log_dir)
                 # paced: the run takes `total` s of wall time; fast: much less. The nodes end by themselves.
-                sup.wait(PRODUCERS, timeout=float("inf") if options.mode == "paced" else max(600.0, 10 * total))
+                fast_limit = options.run_timeout if options.run_timeout else max(600.0, 10 * total)
+                limit = float("inf") if options.mode == "paced" else fast_limit
+                if not sup.wait(PRODUCERS, timeout=limit) and not sup.failed():
+                    report.failures.append(f"the nodes did not finish within {limit:g} s of wall time")
             except KeyboardInterrupt:
                 report.interrupted = True
                 echo("roadheader-twin up: interrupted, ending the run")

@@ -229,3 +229,15 @@ def test_up_record_into_an_existing_bag_keeps_the_earlier_logs(tmp_path: Path) -
     ]
     assert sorted(p.name for p in (tmp_path / "logs").iterdir()) == ["report.json"]
     assert (tmp_path / "logs" / "report.json").read_text() == "first run"
+
+
+def test_up_fast_run_past_its_timeout_is_reported_failed(tmp_path: Path) -> None:
+    """A fast run that has not ended by --timeout is stopped, every process ends, and it is not 'complete'."""
+    proc = _start_up(tmp_path, "--duration", "60", "--mode", "fast", "--timeout", "1")
+    try:
+        output, _ = proc.communicate(timeout=60)
+    finally:
+        dds_helpers.stop_process_group(proc)
+    assert proc.returncode == 1, output
+    assert "run failed" in output and "did not finish within 1 s of wall time" in output, output
+    assert _processes_of_run(proc.pid) == []
