@@ -125,7 +125,8 @@ def reference_from_measurement(
     (cutting_head == head)."""
     by_name = {c.name: c for c in measurement.channels}
     by_pd = {(_norm_point(c.point), c.direction.upper()): c for c in measurement.channels}
-    spec_pd = {(_norm_point(s.point), s.direction.upper()): s for s in measurement.spectra}
+    converted = [s.name for s in measurement.spectra if s.kind == "autopower"]
+    spec_pd = {(_norm_point(s.point), s.direction.upper()): as_density(s) for s in measurement.spectra}
     chans: dict[str, RefChannel] = {}
     used: set[str] = set()
     for name, point, direction in twin_names:
@@ -146,9 +147,25 @@ def reference_from_measurement(
         used.add(src.name)
     names = [c.name for c in measurement.channels] + [s.name for s in measurement.spectra]
     unmatched = tuple(n for n in names if n not in used)
-    notes = ("Measured channels matched to the twin by point and direction (cutting_head == head).",)
+    notes: tuple[str, ...] = ("Measured channels matched to the twin by point and direction (cutting_head == head).",)
+    if converted:
+        notes += (f"Autopower spectra ({', '.join(converted)}) converted to PSDs by dividing by the Hann "
+                  "window's noise bandwidth 1.5·Δf (the Test.Lab default window; check the export's window).",)
     return Reference(f"measurement {measurement.path.name}", str(measurement.path), "measurement", chans,
                      None, notes, unmatched)
+
+
+HANN_NOISE_BANDWIDTH_BINS = 1.5  # equivalent noise bandwidth of the Hann window in bins
+
+
+def as_density(spectrum: Spectrum) -> Spectrum:
+    """A PSD in unit^2/Hz: autopowers (unit^2 per line) are divided by the Hann noise bandwidth 1.5 df."""
+    if spectrum.kind != "autopower":
+        return spectrum
+    bandwidth = HANN_NOISE_BANDWIDTH_BINS * spectrum.resolution
+    unit = spectrum.unit if spectrum.unit.endswith("/Hz") else f"{spectrum.unit}/Hz"
+    return Spectrum(spectrum.name, spectrum.point, spectrum.direction, unit, spectrum.frequencies,
+                    spectrum.values / bandwidth, "psd")
 
 
 def parse_reference_spec(

@@ -141,6 +141,7 @@ def _one_signal(sig: str, obj: Any, p: Path, channels: list[Channel], spectra: l
         data = values[:, col] * scale
         if spectral:
             freqs = start + np.arange(n, dtype=np.float64) * inc
-            spectra.append(Spectrum(cname, point, direction, unit, freqs, data, "psd"))
+            kind = "psd" if unit.endswith("/Hz") else "autopower"  # an autopower is unit^2 per line
+            spectra.append(Spectrum(cname, point, direction, unit, freqs, data, kind))
         else:
             channels.append(Channel(cname, point, direction, unit, 1.0 / inc, start, data))

@@ -119,3 +119,22 @@ def test_garbage_mat(tmp_path: Path) -> None:
     with pytest.raises(DataFormatError, match="not a readable MATLAB file") as exc:
         read_lms(path)
     _one_line(exc, path)
+
+
+def test_autopower_is_kept_apart_and_compared_as_a_density(tmp_path: Path) -> None:
+    """An autopower (unit^2 per line, no /Hz) is not a PSD: the comparison divides it by Hann's 1.5 df."""
+    from roadheader_twin.analysis.reference import reference_from_measurement
+
+    power = np.full(401, 2.0)  # (m/s^2)^2 per 0.25 Hz line
+    path = tmp_path / "autopower.mat"
+    scipy.io.savemat(
+        path, {"Signal_0": _signal(power, inc=0.25, name="cutting_head:+X", ftype="Autopower", unit="(m/s^2)^2")}
+    )
+    m = read_lms(path)
+    (s,) = m.spectra
+    assert s.kind == "autopower" and s.unit == "(m/s^2)^2"
+    ref = reference_from_measurement(m, [("head.ax", "head", "+X")])
+    density = ref.channels["head.ax"].spectrum
+    assert density is not None and density.kind == "psd" and density.unit == "(m/s^2)^2/Hz"
+    np.testing.assert_allclose(density.values, 2.0 / (1.5 * 0.25), rtol=1e-12)
+    assert any("Autopower" in note for note in ref.notes)
