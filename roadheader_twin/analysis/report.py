@@ -212,7 +212,8 @@ def write_html(result: dict[str, Any], out: Path) -> Path:
     """Write out/report.html from the stats.json content and the PNGs already in `out`."""
     ref, conv, cond = result["reference"], result["conventions"], result["condition"]
     cond_rows = "".join(
-        f"<tr><th>{html.escape(str(k))}</th>{_cell(str(v), cls='t')}</tr>" for k, v in cond.items()
+        f"<tr><th>{html.escape(str(k))}</th>{_cell(f'{v:.6g}' if isinstance(v, float) else str(v), cls='t')}</tr>"
+        for k, v in cond.items()
     )
     notes = [*ref["notes"], f"PSD: {conv['psd']}.", f"dB reference: {conv['db_reference']}.",
              f"Peaks: {conv['peaks']}.", f"Statistics: {conv['stats']}; low-pass {conv['lowpass_hz']} Hz "
