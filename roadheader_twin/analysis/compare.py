@@ -108,22 +108,26 @@ def compare(
     psd_options: Mapping[str, Any] | None = None,
     max_peaks: int = 12,
     twin_source: str = "twin",
+    mesh_reaches_lateral: bool = True,
 ) -> dict[str, Any]:
     """Compare twin channels with `reference`; write report.html, *.png and stats.json into `out_dir`.
 
     condition_fr_hz: head rotation frequency f_r in Hz (E-T5: 55 r/min -> 0.9167 Hz); f_m = mesh_teeth*f_r.
-    natural_frequencies: (Hz, label) lines used for peak labels. Returns the stats.json content."""
+    natural_frequencies: (Hz, label) lines used for peak labels. mesh_reaches_lateral=False (the twin run with
+    eps_h = 0, MODEL.md section 3) keeps the mesh lines f_m +- k f_r out of the labels of the twin's lateral
+    channels, which that model cannot excite; measured spectra keep every line. Returns stats.json content."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if not twin:
         raise ValueError("no twin channels to compare")
     opts = dict(psd_options or {})
     lines = candidate_lines(condition_fr_hz, mesh_teeth=mesh_teeth, natural_frequencies=natural_frequencies)
+    lateral_lines = lines if mesh_reaches_lateral else [ln for ln in lines if ln.kind != "mesh"]
     comparisons, stats_rows, peak_rows = [], [], []
     for ch in twin:
         rc = reference.channels.get(ch.name)
         spec = welch_psd(ch, **opts)
-        tpeaks = find_psd_peaks(spec, lines=lines)
+        tpeaks = find_psd_peaks(spec, lines=lines if ch.direction.upper().endswith("RZ") else lateral_lines)
         ref_spec = rc.spectrum if rc and rc.spectrum else None
         if ref_spec is None and rc and rc.channel:
             ref_spec = welch_psd(rc.channel, **opts)
@@ -168,7 +172,10 @@ def compare(
         "twin_source": twin_source,
         "condition": cond,
         "reference": {"name": reference.name, "source": reference.source, "kind": reference.kind,
-                      "bin_hz": reference.bin_hz, "notes": list(reference.notes),
+                      "bin_hz": reference.bin_hz,
+                      "notes": list(reference.notes) + ([] if mesh_reaches_lateral else [
+                          "The twin ran with eps_h = 0 (A-S3): its lateral channels cannot carry the spline mesh "
+                          "frequency, so their peaks are not labelled f_m +- k f_r (MODEL.md section 3)."]),
                       "unmatched": list(reference.unmatched)},
         "conventions": {
             "stats": "max |a|; variance (ddof=0, mean removed); RMS = 'valid value' (E-T7)",
@@ -212,7 +219,8 @@ def run_compare(
     names = [(c.name, c.point, c.direction) for c in twin_channels]
     reference = parse_reference_spec(reference_spec, names, condition.get("mapping"))
     extra = {k: v for k, v in condition.items()
-             if k not in ("natural_frequencies", "mapping", "psd_options", "lowpass_hz", "twin_source")}
+             if k not in ("natural_frequencies", "mapping", "psd_options", "lowpass_hz", "twin_source",
+                          "mesh_reaches_lateral")}
     return compare(
         twin_channels, reference, Path(out_dir),
         condition_fr_hz=_fr_from_condition(condition),
@@ -223,4 +231,5 @@ def run_compare(
         lowpass_hz=condition.get("lowpass_hz", DEFAULT_LOWPASS_HZ),
         psd_options=condition.get("psd_options"),
         twin_source=str(condition.get("twin_source", "twin")),
+        mesh_reaches_lateral=bool(condition.get("mesh_reaches_lateral", True)),
     )

@@ -76,6 +76,7 @@ def condition_of(config: TwinConfig, source: Path, config_source: str) -> dict[s
         "twin_source": str(source),
         "config_source": config_source,
         "natural_frequencies": natural_frequencies(config),
+        "mesh_reaches_lateral": config.rotor.eps_h > 0.0,  # A-S3: only eps_h carries f_m into x, y
     }
 
 

@@ -234,3 +234,17 @@ def test_n_averages_is_the_number_of_welch_segments(
 def _ratio(fs: float, target: float) -> tuple[int, int]:
     r = Fraction(target / fs).limit_denominator(10000)
     return r.numerator, r.denominator
+
+
+def test_mesh_lines_stay_out_of_lateral_labels_when_the_model_cannot_excite_them(tmp_path: Path) -> None:
+    """eps_h = 0: a lateral twin peak at f_m + 2 f_r is broadband, the torsional one keeps its mesh label."""
+    f_line = 49 * FR_55RPM + 2 * FR_55RPM
+    lateral = sines("head.ax", [(1.0, f_line)], duration=8.0)
+    torsion = sines("head.alpha", [(1.0, f_line)], duration=8.0, direction="+RZ", unit="rad/s^2")
+    labels = {}
+    for reaches in (True, False):
+        result = run_compare([lateral, torsion], {}, "paper", tmp_path / str(reaches),
+                             {"speed_rpm": 55.0, "mesh_reaches_lateral": reaches})
+        labels[reaches] = {row["channel"]: row["twin"][0]["label"] for row in result["peaks"]}
+    assert labels[True]["head.ax"] == "f_m+2·f_r" and labels[True]["head.alpha"] == "f_m+2·f_r"
+    assert labels[False]["head.ax"] == "broadband" and labels[False]["head.alpha"] == "f_m+2·f_r"
