@@ -7,10 +7,11 @@ Timing tolerance. Each message's lateness is measured at the subscriber as
 e_k = (rx_k - rx_0) - (t_k - t_0) / rate, with rx the DDS reception time and t the log time. So jitter and
 drift both count, and the reference is the first message. Measured on this machine (2 shared cores, other
 suites running), Imu at 50 Hz over 2 s: median |e| 0.06-0.07 ms, max 0.7-3.0 ms at 1x and 2x. The player's
-own report at 1x was lateness p50 0.14 ms, p99 2.5 ms, max 4.1 ms. Bounds: median 2 ms (about 30x the
-measured median) and max 25 ms (about 8x the worst seen), so a loaded CI box still passes. The max bound
-is still below one message period at 1x (20 ms), so a message sent one period early or late fails. The
-drift, e at the last message, must stay under 10 ms (0.5 % of 2 s).
+own report at 1x was lateness p50 0.14 ms, p99 2.5 ms, max 4.1 ms. A single message can still be late by a
+scheduler stall of the loaded 2-core box (26 ms once, in a fresh-clone CI run while numba compiled in another
+test), which says nothing about the player. Bounds: median 2 ms (about 30x the measured median); 95th
+percentile 5 ms, half of the 10 ms message period at 2x, so a player that sends messages a period early or
+late fails; max 100 ms, a stall guard. The drift, e at the last message, must stay under 10 ms (0.5 % of 2 s).
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ SAMPLE = REPO / "bags" / "fp6_sample"
 PLAYER = [sys.executable, "-m", "roadheader_twin.ros.player"]
 IMU_HEAD = topics.imu_topic("head")
 IMU_REAR = topics.imu_topic("spindle1")
-MEDIAN_TOL_S, MAX_TOL_S, DRIFT_TOL_S = 2e-3, 25e-3, 10e-3
+MEDIAN_TOL_S, P95_TOL_S, MAX_TOL_S, DRIFT_TOL_S = 2e-3, 5e-3, 100e-3, 10e-3
 
 
 class Listener:
@@ -158,7 +159,7 @@ def test_timing_filter_offset_and_clock(rate: float, domain: int, listener_facto
     assert len(listener.on(topics.ACCELERATION)) >= 0.9 * 33
     err = np.abs(lateness(imu, rate))
     print(f"rate {rate}: |e| median {np.median(err) * 1e3:.2f} ms, max {err.max() * 1e3:.2f} ms")
-    assert np.median(err) < MEDIAN_TOL_S and err.max() < MAX_TOL_S
+    assert np.median(err) < MEDIAN_TOL_S and np.percentile(err, 95) < P95_TOL_S and err.max() < MAX_TOL_S
     assert abs(lateness(imu, rate)[-1]) < DRIFT_TOL_S
     clock = [t for _, t in listener.on(topics.CLOCK)]
     assert clock[0] >= start and np.all(np.diff(clock) == 10_000_000)  # 100 Hz on the bag's time line
