@@ -13,6 +13,7 @@
     real_time_factor: 1.0     # paced mode: sim s per wall s
     extra_subscribers: 0      # subscriptions each output waits for beyond the pipeline's own (1: a recorder)
     wait_timeout: 0.0         # s to wait for them; 0 waits for ever
+    settle: 1.0               # s after the match before the first block (reader-side discovery lags)
     ack_timeout: 10.0         # s to wait at the end for reliable subscribers to acknowledge
     linger: 0.3               # s to stay after that, for best-effort subscribers
     summary_file: ""          # JSON written at exit (messages per topic, sim time, lost samples)

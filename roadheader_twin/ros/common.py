@@ -4,8 +4,10 @@ A node is a thin adapter: its core object (LoadGenerator, RotorIntegrator, Virtu
 same blocks as in the offline driver; one block travels per message.
 
 Start: every output topic waits for its pipeline subscribers (+ `extra_subscribers`, e.g. a recorder) to be
-matched before the node publishes its first block, so a volatile topic loses nothing at start-up; input that
-arrives meanwhile is queued in order.
+matched, and then `settle` s more (the reader side's discovery lags the writer's), before the node publishes
+its first block, so a volatile topic loses nothing at start-up; input that arrives meanwhile is queued in order.
+A stage subscribes to its input only once its own outputs are ready, so the load generator starts when the
+whole chain downstream is connected and no stage bursts a backlog.
 
 End of run (the end-of-run marker): a block with **zero samples**, `first_index` = the next index. The load
 generator sends one after its last block (or on SIGINT); a stage that receives it flushes its core object
@@ -72,6 +74,7 @@ class TwinNode(Node):
         self._needed: dict[str, int] = {}
         self._ready = False
         self._wait_since = time.monotonic()
+        self._matched_at: float | None = None
         self._waiting_logged = False
         self._t_start = time.time()
         self._t_first: float | None = None
@@ -104,8 +107,15 @@ class TwinNode(Node):
             topic: need for topic, need in self._needed.items() if self._pubs[topic].get_subscription_count() < need
         }
         if not missing:
+            now = time.monotonic()
+            if self._matched_at is None:
+                self._matched_at = now
+                self.get_logger().info(f"subscribers matched after {now - self._wait_since:.2f} s")
+            # The writer sees a reader before that reader has matched the writer; a burst sent in between is
+            # lost to it (seen under load: 9 blocks). `settle` s cover the reader side's discovery.
+            if now - self._matched_at < self.settings.settle:
+                return False
             self._ready = True
-            self.get_logger().info(f"subscribers matched after {time.monotonic() - self._wait_since:.2f} s")
             return True
         text = ", ".join(f"{need} on {topic}" for topic, need in missing.items())
         timeout = self.settings.wait_timeout
@@ -185,8 +195,21 @@ class BlockStage(TwinNode):
         self._upstream_seen: float | None = None  # monotonic s when the upstream publisher was last seen
         self._last_input = 0.0
         self.received = 0  # input samples
-        self.create_subscription(input_type, input_topic, self._on_message, qos.profile("block", self.fast))
+        self._input_type = input_type
+        self._subscribed = False
         self.create_timer(POLL_S * 5, self._on_timer, clock=self.steady)
+
+    def subscribe_when_ready(self) -> None:
+        """Subscribe to the input only once this stage's outputs are ready (matched + settled).
+
+        Upstream waits for this subscription, so the source starts only when the whole chain downstream of it
+        is connected: no stage queues input while it waits, and none bursts a backlog at its readers.
+        """
+        if not self._subscribed and self.outputs_ready():
+            self._subscribed = True
+            self.create_subscription(
+                self._input_type, self.input_topic, self._on_message, qos.profile("block", self.fast)
+            )
 
     def process(self, block: Any) -> None:
         """Handle one non-empty input block (publish what it gives)."""
@@ -204,6 +227,7 @@ class BlockStage(TwinNode):
     def _on_timer(self) -> None:
         if self.ending:
             return
+        self.subscribe_when_ready()
         now = time.monotonic()
         if self.count_publishers(self.input_topic) > 0:
             self._upstream_seen = now

@@ -80,6 +80,10 @@ COMMON: tuple[ParamSpec, ...] = (
         non_negative,
     ),
     ParamSpec("wait_timeout", 0.0, "s to wait for those subscribers; 0 waits for ever", non_negative),
+    ParamSpec(
+        "settle", 1.0, "s to wait after the subscribers are matched before the first block (reader-side discovery)",
+        non_negative,
+    ),
     ParamSpec("ack_timeout", 10.0, "s to wait at the end for reliable subscribers to acknowledge", non_negative),
     ParamSpec(
         "linger", 0.3, "s to keep running after the acknowledgements (for best-effort subscribers)", non_negative
@@ -101,6 +105,7 @@ class NodeSettings:
     real_time_factor: float
     extra_subscribers: int
     wait_timeout: float  # s, 0 = for ever
+    settle: float  # s between the match and the first block
     ack_timeout: float  # s
     linger: float  # s
     summary_file: str
@@ -183,6 +188,7 @@ def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
         real_time_factor=values["real_time_factor"],
         extra_subscribers=values["extra_subscribers"],
         wait_timeout=values["wait_timeout"],
+        settle=values["settle"],
         ack_timeout=values["ack_timeout"],
         linger=values["linger"],
         summary_file=values["summary_file"],
