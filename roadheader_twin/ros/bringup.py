@@ -273,6 +273,21 @@ def _sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous_int)
 
 
+@contextmanager
+def _stopping(echo: Callable[[str], None]) -> Iterator[None]:
+    """While the supervisor stops the nodes, Ctrl-C or SIGTERM cannot abort it (it escalates by itself)."""
+
+    def handler(_signum: int, _frame: Any) -> None:
+        echo("roadheader-twin up: already stopping the nodes (SIGINT, SIGTERM, then SIGKILL)")
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
 def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) -> RunReport:
     """Run the twin's nodes until the end of the run (or Ctrl-C); the report. ConfigError, or BagError for an
     existing DIR/bag of --record, before any start."""
@@ -304,16 +319,18 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
             except KeyboardInterrupt:
                 report.interrupted = True
                 echo("roadheader-twin up: interrupted, ending the run")
-                sup.signal("load_generator", signal.SIGINT)
-                with suppress(KeyboardInterrupt):
+                with _stopping(echo):
+                    sup.signal("load_generator", signal.SIGINT)
                     sup.wait(PRODUCERS, options.drain_timeout)
             except RuntimeError as error:
                 report.failures.append(str(error))
             finally:
-                _shutdown(sup, options, report)
+                with _stopping(echo):
+                    _shutdown(sup, options, report)
     finally:
         report.wall_s = time.monotonic() - start
-    _collect(sup, options, report)
+    with _stopping(echo):
+        _collect(sup, options, report)
     (log_dir / "report.json").write_text(json.dumps({**report.__dict__, "rtf": report.real_time_factor}, indent=1))
     for line in report.lines():
         echo(line)

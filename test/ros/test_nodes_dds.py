@@ -120,7 +120,9 @@ def _read(path: Path) -> str:
 
 
 def test_up_sigint_stops_everything(tmp_path: Path) -> None:
-    """SIGINT to `up`: the run ends early through the end-of-run marker, a report, exit 130, no process left."""
+    """SIGINT to `up`: the run ends early through the end-of-run marker, a report, exit 130, no process left.
+
+    A second Ctrl-C while `up` is stopping the nodes changes nothing (it escalates by itself)."""
     proc = _start_up(tmp_path, "--duration", "60")
     try:
         pids = _wait_running(tmp_path, proc)
@@ -128,6 +130,9 @@ def test_up_sigint_stops_everything(tmp_path: Path) -> None:
         assert len(_processes_of_run(proc.pid)) >= 3
         time.sleep(1.0)
         os.kill(proc.pid, signal.SIGINT)
+        time.sleep(0.3)
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGINT)
         output, _ = proc.communicate(timeout=40)
     finally:
         dds_helpers.stop_process_group(proc)
