@@ -132,10 +132,11 @@ def reference_from_measurement(
     for name, point, direction in twin_names:
         target = (mapping or {}).get(name, (point, direction))
         if isinstance(target, str):
-            if target not in by_name:
-                raise fail(measurement.path, f"mapping {name} -> {target!r}: no such channel")
-            ch: Channel | None = by_name[target]
-            spec = None
+            spectra_by_name = {s.name: as_density(s) for s in measurement.spectra}
+            if target not in by_name and target not in spectra_by_name:
+                raise fail(measurement.path, f"mapping {name} -> {target!r}: no such channel or spectrum")
+            ch: Channel | None = by_name.get(target)
+            spec = spectra_by_name.get(target) if ch is None else None
         else:
             key = (_norm_point(target[0]), target[1].upper())
             ch, spec = by_pd.get(key), spec_pd.get(key)

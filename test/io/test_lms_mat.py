@@ -138,3 +138,16 @@ def test_autopower_is_kept_apart_and_compared_as_a_density(tmp_path: Path) -> No
     assert density is not None and density.kind == "psd" and density.unit == "(m/s^2)^2/Hz"
     np.testing.assert_allclose(density.values, 2.0 / (1.5 * 0.25), rtol=1e-12)
     assert any("Autopower" in note for note in ref.notes)
+
+
+def test_a_spectrum_can_be_mapped_by_name(tmp_path: Path) -> None:
+    from roadheader_twin.analysis.reference import reference_from_measurement
+
+    path = tmp_path / "psd.mat"
+    scipy.io.savemat(path, {"Signal_0": _signal(np.ones(100), inc=0.5, name="shell_x", ftype="PSD",
+                                               unit="(m/s^2)^2/Hz")})
+    ref = reference_from_measurement(read_lms(path), [("head.ax", "head", "+X")], {"head.ax": "shell_x"})
+    spectrum = ref.channels["head.ax"].spectrum
+    assert spectrum is not None and spectrum.name == "shell_x" and ref.channels["head.ax"].channel is None
+    with pytest.raises(DataFormatError, match="no such channel or spectrum"):
+        reference_from_measurement(read_lms(path), [("head.ax", "head", "+X")], {"head.ax": "nope"})
