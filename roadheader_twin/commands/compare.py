@@ -16,6 +16,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from roadheader_twin.io.sources import load_twin_channels
 
     channels, states, condition = load_twin_channels(args.src)
+    if args.map:
+        condition = {**condition, "mapping": dict(args.map)}
     out = Path(args.out)
     result = run_compare(channels, states or None, args.reference, out, condition)
     report = out / "report.html"
@@ -41,6 +43,14 @@ def cmd_export_uff(args: argparse.Namespace) -> int:
     return 0
 
 
+def channel_map(text: str) -> tuple[str, str]:
+    """argparse type of --map: TWIN=MEASURED, e.g. head.ax=CH03_shell_x."""
+    twin, sep, measured = text.partition("=")
+    if not sep or not twin.strip() or not measured.strip():
+        raise argparse.ArgumentTypeError(f"expected TWIN=MEASURED (e.g. head.ax=CH03), got {text!r}")
+    return twin.strip(), measured.strip()
+
+
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the subcommands of this module."""
     compare = sub.add_parser("compare", help="twin vs paper / measurement: report.html, PNGs, stats.json")
@@ -51,6 +61,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="paper (Tables 2-3), paper:<case>, or a measurement file (.uff .unv .58 .mat .csv); default paper",
     )
     compare.add_argument("--out", required=True, help="output folder for report.html, the plots and stats.json")
+    compare.add_argument(
+        "--map",
+        type=channel_map,
+        action="append",
+        default=[],
+        metavar="TWIN=MEASURED",
+        help="pair a twin channel with a measured channel or spectrum by name (repeatable); default: by point "
+        "and direction",
+    )
     compare.set_defaults(handler=cmd_compare)
 
     export = sub.add_parser("export-uff", help="twin accelerations as UFF 58 time series (+ PSDs)")

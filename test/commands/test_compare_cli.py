@@ -81,3 +81,22 @@ def test_bad_source_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert main(["compare", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "not a simulate output folder" in err[0]
+
+
+def test_compare_with_a_channel_map(sim_dir: Path, tmp_path: Path) -> None:
+    """--map pairs a twin channel with a measured one whose point and direction say nothing."""
+    from roadheader_twin.channels import Channel
+    from roadheader_twin.io.lms import export_uff
+
+    rate = 2048.0
+    t = np.arange(int(8 * rate)) / rate
+    shell = Channel("CH03", "7", "+Z", "m/s^2", rate, 0.0, 2.0 * np.sin(2 * np.pi * 9.0 * t))
+    measured = export_uff([shell], tmp_path / "scadas.uff", psd=False)
+    out = tmp_path / "report"
+    assert main(["compare", str(sim_dir), "--reference", str(measured), "--map", "head.ax=CH03",
+                 "--out", str(out)]) == 0
+    rows = {row["channel"]: row for row in json.loads((out / "stats.json").read_text())["stats"]}
+    assert rows["head.ax"]["reference"]["rms"] == pytest.approx(2.0 / np.sqrt(2), rel=1e-3)
+    assert rows["head.ay"]["reference"] is None  # nothing measured at the head's y
+    with pytest.raises(SystemExit):
+        main(["compare", str(sim_dir), "--map", "head.ax", "--out", str(out)])
