@@ -231,11 +231,32 @@ def concat_blocks(blocks: Sequence[B], where: Path | str = "blocks") -> B:
     return replace(first, **arrays)
 
 
-def _read_blocks(bag_dir: Path | str, topic: str, convert: Any) -> Any:
+def longest_contiguous(blocks: Sequence[B]) -> tuple[list[B], int]:
+    """The longest run of blocks without a gap in the sample index, and how many gaps the others have."""
+    runs: list[list[B]] = []
+    for block in blocks:
+        if runs and block.first_index == runs[-1][-1].first_index + len(runs[-1][-1]):
+            runs[-1].append(block)
+        else:
+            runs.append([block])
+    best = max(runs, key=lambda run: sum(len(b) for b in run))
+    return best, len(runs) - 1
+
+
+def _read_blocks(bag_dir: Path | str, topic: str, convert: Any, longest: bool = False) -> Any:
     blocks = [convert(msg) for _, _, msg in read_bag(bag_dir, [topic])]
+    blocks = [b for b in blocks if len(b)] or blocks  # the end-of-run marker carries no samples
     if not blocks:
         raise BagError(bag_dir, f"no messages on {topic}")
+    if longest:
+        blocks, _ = longest_contiguous(blocks)
     return concat_blocks(blocks, f"{bag_dir} {topic}")
+
+
+def count_gaps(bag_dir: Path | str, topic: str, convert: Any) -> int:
+    """How many gaps (lost blocks) a block topic of a bag has."""
+    blocks = [b for b in (convert(msg) for _, _, msg in read_bag(bag_dir, [topic])) if len(b)]
+    return longest_contiguous(blocks)[1] if blocks else 0
 
 
 def read_load_blocks(bag_dir: Path | str, topic: str = twin_topics.CUTTING_LOAD) -> LoadBlock:
@@ -250,7 +271,10 @@ def read_state_blocks(bag_dir: Path | str, topic: str = twin_topics.ROTOR_STATE)
     return block
 
 
-def read_sensor_blocks(bag_dir: Path | str, topic: str = twin_topics.ACCELERATION) -> SensorBlock:
-    """All AccelerationBlock messages of a bag as one SensorBlock."""
-    block: SensorBlock = _read_blocks(bag_dir, topic, sensor_block_from_msg)
+def read_sensor_blocks(
+    bag_dir: Path | str, topic: str = twin_topics.ACCELERATION, longest: bool = False
+) -> SensorBlock:
+    """All AccelerationBlock messages of a bag as one SensorBlock; BagError on a lost block, unless
+    longest=True, which keeps the longest stretch without one (a best-effort recording of a paced run)."""
+    block: SensorBlock = _read_blocks(bag_dir, topic, sensor_block_from_msg, longest)
     return block

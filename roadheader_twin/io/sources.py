@@ -35,7 +35,8 @@ from roadheader_twin.channels import Channel
 from roadheader_twin.config import BASE_FILE, TwinConfig, config_dir, load_config
 from roadheader_twin.errors import BagError, DataFormatError
 from roadheader_twin.io.bag_metadata import CONFIG_KEY, METADATA_FILE, one_line, read_metadata
-from roadheader_twin.io.bag_reader import bag_info, read_sensor_blocks, read_state_blocks
+from roadheader_twin.io.bag_reader import bag_info, count_gaps, read_sensor_blocks, read_state_blocks
+from roadheader_twin.io.messages import sensor_block_from_msg
 
 Channels = tuple[list[Channel], dict[str, Channel], dict[str, Any]]
 DEFAULT_CONDITION = "fp6"
@@ -125,7 +126,14 @@ def _bag(bag_dir: Path) -> Channels:
         warmup = max(warmup, state.t0)
         channels, states = output.acceleration_channels(state, warmup), output.motion_channels(state, warmup)
     elif twin_topics.ACCELERATION in names:
-        block = read_sensor_blocks(bag_dir)
+        block = read_sensor_blocks(bag_dir, longest=True)  # best effort in paced mode: a block may be lost
+        gaps = count_gaps(bag_dir, twin_topics.ACCELERATION, sensor_block_from_msg)
+        if gaps:
+            end = block.t0 + len(block) / block.sample_rate
+            condition["lost_blocks"] = (
+                f"{gaps} gap(s) in {twin_topics.ACCELERATION}: analysed the longest stretch without one, "
+                f"{block.t0:.3f}-{end:.3f} s"
+            )
         warmup = max(warmup, block.t0)
         channels, states = sensor_channels(block, warmup), {}
     else:

@@ -100,3 +100,25 @@ def test_bad_sources(tmp_path: Path) -> None:
     (tmp_path / "x_0.mcap").write_bytes(b"junk")
     with pytest.raises(BagError, match=r"metadata\.yaml: missing"):
         load_twin_channels(tmp_path)
+
+
+def test_a_lost_acceleration_block_keeps_the_longest_stretch(tmp_path: Path) -> None:
+    """A paced recording can lose a best-effort AccelerationBlock: the longest gap-free stretch is analysed."""
+    from dataclasses import replace
+
+    whole = read_sensor_blocks(SAMPLE)
+    size = 128
+    blocks = [
+        replace(whole, first_index=whole.first_index + k, data=whole.data[:, k:k + size].copy())
+        for k in range(0, len(whole) - size + 1, size)
+    ]
+    del blocks[10]  # lost at 10 x 128 / 2048 = 0.625 s: the stretch after it is the longer one
+    write_blocks_bag(tmp_path / "lossy", [], [], blocks, clock_rate_hz=0.0)
+    with pytest.raises(BagError, match="not contiguous"):
+        read_sensor_blocks(tmp_path / "lossy")
+    channels, _, cond = load_twin_channels(tmp_path / "lossy")
+    first = blocks[10].first_index
+    assert channels[0].start_time == pytest.approx(first / 2048.0)
+    assert len(channels[0].data) == sum(len(b) for b in blocks[10:])
+    assert channels[0].data.tobytes() == whole.data[0, first:first + len(channels[0].data)].tobytes()
+    assert "1 gap(s)" in cond["lost_blocks"]
