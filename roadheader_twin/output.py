@@ -18,7 +18,6 @@ import numpy as np
 import yaml
 
 from roadheader_twin.blocks import StateBlock
-from roadheader_twin.channels import ACCELERATION_CHANNELS, Channel
 from roadheader_twin.errors import DataFormatError
 from roadheader_twin.simulate import SimulationResult, summary
 
@@ -128,31 +127,3 @@ def state_from_timeseries(arrays: dict[str, Any]) -> StateBlock:
         arrays["head_load"],
         arrays["newton_iterations"],
     )
-
-
-def acceleration_channels(state: StateBlock, warmup: float) -> list[Channel]:
-    """The analysed acceleration channels (warm-up removed) at the rotor's output rate."""
-    t = (state.first_index + np.arange(len(state))) * state.period
-    keep = t >= warmup - 1e-12
-    start = float(t[keep][0]) if keep.any() else warmup
-    return [
-        Channel(name, point, direction, unit, 1.0 / state.period, start, state.qdd[keep, dof].copy())
-        for name, (point, direction, unit, dof) in ACCELERATION_CHANNELS.items()
-    ]
-
-
-def motion_channels(state: StateBlock, warmup: float) -> dict[str, Channel]:
-    """Displacement and velocity of the head (for phase portraits and Poincaré sections)."""
-    t = (state.first_index + np.arange(len(state))) * state.period
-    keep = t >= warmup - 1e-12
-    start = float(t[keep][0]) if keep.any() else warmup
-    rate = 1.0 / state.period
-    out = {}
-    for axis, dof in (("x", 6), ("y", 7)):
-        out[f"head.{axis}"] = Channel(
-            f"head.{axis}", "head", f"+{axis.upper()}", "m", rate, start, state.q[keep, dof].copy()
-        )
-        out[f"head.v{axis}"] = Channel(
-            f"head.v{axis}", "head", f"+{axis.upper()}", "m/s", rate, start, state.qd[keep, dof].copy()
-        )
-    return out

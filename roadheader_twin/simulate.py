@@ -16,14 +16,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from roadheader_twin.analysis.stats import array_stats
 from roadheader_twin.blocks import LoadBlock, SensorBlock, StateBlock
-from roadheader_twin.channels import ACCELERATION_CHANNELS
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.errors import SimulationDivergedError
 from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
 from roadheader_twin.model.loads import LoadGenerator
 from roadheader_twin.model.rotor import Rotor, build_rotor
 from roadheader_twin.model.step_control import resolve_step
+from roadheader_twin.records import acceleration_channels
 from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
 
 FloatArray = npt.NDArray[np.float64]
@@ -121,28 +122,16 @@ def run(
 
 
 def channel_statistics(values: FloatArray) -> dict[str, float]:
-    """max |a|, variance and RMS of a record (Table 2; E-T7: the 'valid value' is the RMS)."""
+    """max |a|, variance and RMS of a record (Table 2; E-T7: the 'valid value' is the RMS); NaN if empty."""
     if values.size == 0:
         return {"max": float("nan"), "variance": float("nan"), "rms": float("nan")}
-    return {
-        "max": float(np.abs(values).max()),
-        "variance": float(values.var()),
-        "rms": float(np.sqrt(np.mean(values * values))),
-    }
-
-
-def analysed_accelerations(result: SimulationResult) -> tuple[FloatArray, dict[str, FloatArray]]:
-    """Times and acceleration channels of the analysed record (warm-up removed), at the output rate."""
-    state = result.state()
-    t = np.asarray((state.first_index + np.arange(len(state))) * state.period, dtype=np.float64)
-    keep = t >= result.warmup - 1e-12
-    channels = {name: state.qdd[keep, spec[3]] for name, spec in ACCELERATION_CHANNELS.items()}
-    return t[keep], channels
+    stats = array_stats(values)
+    return {"max": stats.max_abs, "variance": stats.variance, "rms": stats.rms}
 
 
 def summary(result: SimulationResult) -> dict[str, Any]:
     """The content of summary.json."""
-    _, channels = analysed_accelerations(result)
+    channels = acceleration_channels(result.state(), result.warmup)
     simulated = result.simulated_time()
     analysed = max(simulated - result.warmup, 0.0)
     state = result.state()
@@ -156,7 +145,7 @@ def summary(result: SimulationResult) -> dict[str, Any]:
         "simulated_s": simulated,
         "dt": result.config.integrator.dt,
         "output_period_s": state.period,
-        "channels": {name: channel_statistics(values) for name, values in channels.items()},
+        "channels": {channel.name: channel_statistics(channel.data) for channel in channels},
         "newton_iterations": {
             "max": int(iterations.max()) if iterations.size else 0,
             "histogram": np.bincount(iterations).tolist() if iterations.size else [],

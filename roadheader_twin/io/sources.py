@@ -4,8 +4,8 @@
 and `io.lms.export_uff`:
 
 * a `roadheader-twin simulate` folder (timeseries.npz): the 7 acceleration channels at the rotor's output
-  rate (10 kHz) and the head's displacement / velocity, warm-up removed (output.acceleration_channels,
-  output.motion_channels);
+  rate (10 kHz) and the head's displacement / velocity, warm-up removed (records.acceleration_channels,
+  records.motion_channels);
 * a bag directory (metadata.yaml): from RotorState if it was recorded (the same channels as above), else
   from AccelerationBlock (the virtual accelerometer's channels at its 2048 Hz); state channels only with
   RotorState; samples before the configured warm-up are dropped;
@@ -37,6 +37,7 @@ from roadheader_twin.errors import BagError, DataFormatError
 from roadheader_twin.io.bag_metadata import CONFIG_KEY, METADATA_FILE, one_line, read_metadata
 from roadheader_twin.io.bag_reader import bag_info, count_gaps, read_sensor_blocks, read_state_blocks
 from roadheader_twin.io.messages import sensor_block_from_msg
+from roadheader_twin.records import acceleration_channels, motion_channels
 
 Channels = tuple[list[Channel], dict[str, Channel], dict[str, Any]]
 DEFAULT_CONDITION = "fp6"
@@ -93,7 +94,7 @@ def _simulate_folder(run_dir: Path) -> Channels:
         data = json.loads(summary.read_text(encoding="utf-8"))
         condition.update({k: data[k] for k in ("seed", "random_loads") if k in data})
     condition["warmup_s"] = warmup
-    return output.acceleration_channels(state, warmup), output.motion_channels(state, warmup), condition
+    return acceleration_channels(state, warmup), motion_channels(state, warmup), condition
 
 
 def _bag_config(bag_dir: Path) -> tuple[TwinConfig, str]:
@@ -124,7 +125,7 @@ def _bag(bag_dir: Path) -> Channels:
     if twin_topics.ROTOR_STATE in names:
         state: StateBlock = read_state_blocks(bag_dir)
         warmup = max(warmup, state.t0)
-        channels, states = output.acceleration_channels(state, warmup), output.motion_channels(state, warmup)
+        channels, states = acceleration_channels(state, warmup), motion_channels(state, warmup)
     elif twin_topics.ACCELERATION in names:
         block = read_sensor_blocks(bag_dir, longest=True)  # best effort in paced mode: a block may be lost
         gaps = count_gaps(bag_dir, twin_topics.ACCELERATION, sensor_block_from_msg)
