@@ -15,7 +15,6 @@ from roadheader_twin.model.bearing import Bearing, bearing_force
 FloatArray = npt.NDArray[np.float64]
 
 LATERAL = np.array([0, 1, 3, 4, 6, 7])  # x1, y1, x2, y2, xh, yh in the 9-DOF vector
-TORSIONAL = np.array([2, 5, 8])  # phi1, phi2, phih
 BEARING_DOFS = ((0, 1), (2, 3))  # (x, y) of bearing 1 and 2 in the lateral vector (A-B2)
 
 

@@ -105,12 +105,11 @@ def ar1_lfilter(innovations: FloatArray, rho: float) -> FloatArray:
 
 
 @jit
-def _chi2_factors(
+def _chi2_factors_varying(
     e1: FloatArray,
     e2: FloatArray,
     e3: FloatArray,
     rho: FloatArray,
-    per_sample: bool,
     eta3_ar1: bool,
     v_z: float,
     v_y: float,
@@ -118,27 +117,21 @@ def _chi2_factors(
     out_z: Float32Array,
     out_y: Float32Array,
 ) -> None:
-    """E-L2, eq 3, E-L3, E-L3b and A-L5 in one pass over (n, picks); rho is (1, 1) or (n, picks)."""
+    """E-L2's literal reading: the same recursions with rho[n, i] ~ U(0, 1) drawn per sample and pick."""
     n_load, n_picks = e1.shape
     xi1 = e1[0].copy()
     xi2 = e2[0].copy()
     eta3 = e3[0].copy()
     cross = math.sqrt(1.0 - r_zy * r_zy)
-    r = rho[0, 0]
-    gain = math.sqrt(1.0 - r * r)
-    r2 = r * r
-    gain2 = math.sqrt(1.0 - r2 * r2)
     for n in range(n_load):
         for i in range(n_picks):
             if n > 0:
-                if per_sample:
-                    r = rho[n, i]
-                    gain = math.sqrt(1.0 - r * r)
-                    r2 = r * r
-                    gain2 = math.sqrt(1.0 - r2 * r2)
+                r = rho[n, i]
+                gain = math.sqrt(1.0 - r * r)
+                r2 = r * r
                 xi1[i] = gain * e1[n, i] + r * xi1[i]
                 xi2[i] = gain * e2[n, i] + r * xi2[i]
-                eta3[i] = gain2 * e3[n, i] + r2 * eta3[i] if eta3_ar1 else e3[n, i]
+                eta3[i] = math.sqrt(1.0 - r2 * r2) * e3[n, i] + r2 * eta3[i] if eta3_ar1 else e3[n, i]
             z_cp = xi1[i] * xi1[i] + xi2[i] * xi2[i] - 2.0
             out_z[n, i] = 1.0 + v_z * z_cp / 2.0
             y = 1.0 + v_y * (r_zy * z_cp / 2.0 + cross * eta3[i])
@@ -157,7 +150,7 @@ def _chi2_factors_streamed(
     out_z: Float32Array,
     out_y: Float32Array,
 ) -> None:
-    """The same factors as _chi2_factors, drawing e1, e2, e3 one after the other straight from `rng`.
+    """The chi-square factors (E-L2, eq 3, E-L3, E-L3b, A-L5), e1, e2, e3 drawn in turn straight from `rng`.
 
     Pass 1 draws e1 and keeps xi1^2 in `square`; pass 2 draws e2 and turns it into Z_cp (eq 3) and Z; pass 3
     draws e3 and gives Y. The draws are numpy's own stream in numpy's order (A-N5), without three arrays.
@@ -208,15 +201,11 @@ def generate_factors(config: TwinConfig, model: LoadModel, n_load: int, seed: in
             rng, rho_ou, load.eta3_mode == "ar1", load.V_Z, load.V_Y, load.R_ZY, np.empty(shape), z, y
         )
         return PickFactors(z=z, y=y)
-    e1 = rng.standard_normal(shape)
+    e1 = rng.standard_normal(shape)  # rho_mode uniform: rho is drawn after e3, so all of them come first
     e2 = rng.standard_normal(shape)
     e3 = rng.standard_normal(shape)
-    per_sample = load.rho_mode == "uniform"
-    if per_sample:
-        rho = rng.uniform(0.0, 1.0, shape)
-    else:
-        rho = np.full((1, 1), math.exp(-model.alpha * load.dt / 2.0))  # E-L2, A-N2
-    _chi2_factors(e1, e2, e3, rho, per_sample, load.eta3_mode == "ar1", load.V_Z, load.V_Y, load.R_ZY, z, y)
+    rho = rng.uniform(0.0, 1.0, shape)
+    _chi2_factors_varying(e1, e2, e3, rho, load.eta3_mode == "ar1", load.V_Z, load.V_Y, load.R_ZY, z, y)
     return PickFactors(z=z, y=y)
 
 

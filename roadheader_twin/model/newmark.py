@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.model.bearing import hertz_force, roller_directions
+from roadheader_twin.model.equilibrium import LATERAL
 from roadheader_twin.model.jit import jit
 from roadheader_twin.model.projection import head_load
 from roadheader_twin.model.slots import (
@@ -49,8 +50,6 @@ IntArray = npt.NDArray[np.int64]
 # Status codes returned by the kernel.
 OK, NOT_FINITE, NO_CONVERGENCE, TOO_LARGE = 0, 1, 2, 3
 
-LATERAL_IDX = np.array([0, 1, 3, 4, 6, 7], dtype=np.int64)
-TORSION_IDX = np.array([2, 5, 8], dtype=np.int64)
 
 
 @jit
@@ -263,7 +262,7 @@ def newmark_advance(
                     big = abs(dq[i])
                     bad_dof = i
         if code == OK:
-            for i in LATERAL_IDX:
+            for i in LATERAL:
                 if abs(qn[i]) > max_disp:
                     bad_dof = i
                     code = TOO_LARGE
