@@ -17,6 +17,12 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/RotorState.msg"
   "msg/ConditionIndicators.msg"
   "msg/Spectrum.msg"
+  "msg/OperatingPoint.msg"
+  "msg/MachineState.msg"
+  "msg/LoadEstimate.msg"
+  "msg/BearingLoadEstimate.msg"
+  "msg/RockEstimate.msg"
+  "msg/BearingLife.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -23,7 +23,20 @@ from roadheader_twin.errors import TwinError
 from roadheader_twin.topics import MSG_PACKAGE
 
 STORE = Stores.ROS2_KILTED
-MSG_NAMES = ("ChannelInfo", "AccelerationBlock", "CuttingLoad", "RotorState", "ConditionIndicators", "Spectrum")
+MSG_NAMES = (
+    "ChannelInfo",
+    "AccelerationBlock",
+    "CuttingLoad",
+    "RotorState",
+    "ConditionIndicators",
+    "Spectrum",
+    "OperatingPoint",
+    "MachineState",
+    "LoadEstimate",
+    "BearingLoadEstimate",
+    "RockEstimate",
+    "BearingLife",
+)
 MSG_DIR_ENV = "ROADHEADER_TWIN_MSG_DIR"
 
 
