@@ -1,10 +1,13 @@
 """`roadheader-twin up`: start the twin's nodes as separate processes, supervise them, stop them cleanly.
 
-Order: the recorder first (with --record; the producers start once it has written its ready file), then the
-virtual accelerometer, the rotor simulator and the load generator. Every node runs in its own session and
-process group (`python -m roadheader_twin.ros.<node> --ros-args --params-file ...`), on the inherited
-ROS_DOMAIN_ID (or a private one, 1 + pid % 101, when none is set), with ROS_AUTOMATIC_DISCOVERY_RANGE=
-LOCALHOST and the twin's Fast DDS profile unless those are set. Each node's output goes to
+Order: the recorder first (with --record), then the virtual accelerometer, the rotor simulator and the load
+generator. The producers start right after the recorder, without waiting for its ready file (with --dashboard
+they wait for it, and the monitor and the dashboard start in between): they import while it does, and no
+stream starts before the recorder has confirmed it (the handshake, extra_subscribers = 1); the supervisor
+still waits for the ready file and fails the run if the recorder dies or is not ready in ready_timeout s.
+Every node runs in its own session and process group (`python -m roadheader_twin.ros.<node> --ros-args
+--params-file ...`), on the inherited ROS_DOMAIN_ID (or a private one, 1 + pid % 101, when none is set), with
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and the twin's Fast DDS profile unless those are set. Each node's output goes to
 <log_dir>/<node>.log; its summary to <log_dir>/<node>.json. With --record every node waits for one extra
 subscriber (the recorder) on each of its topics before it publishes, so the bag misses nothing.
 
@@ -483,11 +486,14 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
         config = load_config(options.condition, options.overrides)
         config_file.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
         sup.start(RECORDER, ["-p", f"out_dir:={bag_dir}", "-p", f"config_file:={config_file}"])
-        sup.wait_recorder(bag_dir)
+        if options.dashboard:  # the monitor's outputs wait for no reader: the recorder must be subscribed
+            sup.wait_recorder(bag_dir)
     if options.dashboard:
         _start_monitoring(sup, options)
-    for name in PRODUCERS:
+    for name in PRODUCERS:  # with --record they import alongside the recorder: their streams wait for it
         sup.start(name, [])
+    if options.record_dir is not None:
+        sup.wait_recorder(Path(options.record_dir) / "bag")
 
 
 def _start_monitoring(sup: Supervisor, options: BringupOptions) -> None:
@@ -561,10 +567,12 @@ def _collect(sup: Supervisor, options: BringupOptions, report: RunReport) -> Non
     report.sim_time_s = max(reached)
     report.samples_per_channel = int(summaries.get("virtual_accelerometer", {}).get("samples_per_channel", 0))
     if options.record_dir is not None:
-        from roadheader_twin.io.bag.reader import bag_info
+        # metadata.yaml's counts (the recorder writes them from what it wrote; `bag info` reads the same):
+        # opening every MCAP file's summary here cost the command ~0.5 s of imports and reading
+        from roadheader_twin.io.bag.metadata import read_metadata
 
         with suppress(Exception):
-            report.recorded = {t.name: t.count for t in bag_info(Path(options.record_dir) / "bag").topics}
+            report.recorded = {t.name: t.count for t in read_metadata(Path(options.record_dir) / "bag").topics}
     short = report.sim_time_asked_s - report.sim_time_s
     if not report.interrupted and not report.failures and math.isinf(short):
         report.failures.append(f"the unbounded run ended by itself at sim time {report.sim_time_s:.3f} s")
