@@ -4,14 +4,17 @@ Timing at rate 1 and 2 on the sample bag (bags/fp6_sample); topic filter; start 
 bag's time line; loop (every message seen again) and SIGINT -> exit 0.
 
 Timing tolerance. Each message's lateness is measured at the subscriber as
-e_k = (rx_k - rx_0) - (t_k - t_0) / rate, with rx the DDS reception time and t the log time. So jitter and
-drift both count, and the reference is the first message. Measured on this machine (2 shared cores, other
-suites running), Imu at 50 Hz over 2 s: median |e| 0.06-0.07 ms, max 0.7-3.0 ms at 1x and 2x. The player's
-own report at 1x was lateness p50 0.14 ms, p99 2.5 ms, max 4.1 ms. A single message can still be late by a
-scheduler stall of the loaded 2-core box (26 ms once, in a fresh-clone CI run while numba compiled in another
-test), which says nothing about the player. Bounds: median 2 ms (about 30x the measured median); 95th
-percentile 5 ms, half of the 10 ms message period at 2x, so a player that sends messages a period early or
-late fails; max 100 ms, a stall guard. The drift, e at the last message, must stay under 10 ms (0.5 % of 2 s).
+e_k = (rx_k - rx_0) - (t_k - t_0) / rate, with rx the DDS reception time and t the log time. Measured on this
+machine (2 shared cores, other suites running), Imu at 50 Hz over 2 s: median |e| 0.06-0.07 ms, max 0.7-3.0 ms
+at 1x and 2x; but with both cores kept busy by other processes the median was 3 ms once, and a single message
+can be late by a scheduler stall (26 ms once, while numba compiled in another test), which says nothing about
+the player. A busy machine only ever delays a message, so the schedule the player keeps is the lower envelope
+of e: the 5th percentile `floor`, and `late` = e - floor (pacing_failures). Bounds, in message periods P
+(20 ms / rate): no message more than P/4 ahead of the floor (a burst, or a message sent a period early,
+fails); the median `late` under P and at most a quarter of the messages later than 2P (a player that sends
+most messages a period or more late fails; measured with the 2 cores at a load average of ~40: median 8.8 ms,
+29 % later than P = 20 ms at 1x); the floor of the last quarter within 5 ms of the first quarter's (drift;
+a rate off by 1 % fails at 1x and 2x); no message later than 1 s (a stall guard).
 """
 
 from __future__ import annotations
@@ -47,7 +50,8 @@ SAMPLE = REPO / "bags" / "fp6_sample"
 PLAYER = [sys.executable, "-m", "roadheader_twin.ros.player"]
 IMU_HEAD = topics.imu_topic("head")
 IMU_REAR = topics.imu_topic("spindle1")
-MEDIAN_TOL_S, P95_TOL_S, MAX_TOL_S, DRIFT_TOL_S = 2e-3, 5e-3, 100e-3, 10e-3
+IMU_PERIOD_S = 0.02  # the sample bag's Imu at 50 Hz
+DRIFT_TOL_S, STALL_TOL_S, LATE_SHARE = 5e-3, 1.0, 0.25
 
 
 class Listener:
@@ -136,6 +140,44 @@ def lateness(samples: list[tuple[int, int]], rate: float) -> npt.NDArray[np.floa
     return err
 
 
+def pacing_failures(err: npt.NDArray[np.float64], period_s: float) -> list[str]:
+    """What is wrong with the pacing seen in lateness `err` (s) of messages `period_s` apart (module text)."""
+    floor = float(np.percentile(err, 5))
+    late = err - floor
+    quarter = max(1, len(err) // 4)
+    drift = float(np.percentile(err[-quarter:], 5) - np.percentile(err[:quarter], 5))
+    failures = []
+    if late.min() < -period_s / 4:
+        failures.append(f"a message {-late.min() * 1e3:.1f} ms ahead of the schedule")
+    if np.median(late) > period_s:
+        failures.append(f"median lateness {np.median(late) * 1e3:.1f} ms, over a period")
+    if np.mean(late > 2 * period_s) > LATE_SHARE:
+        failures.append(f"{np.mean(late > 2 * period_s):.0%} of the messages more than two periods late")
+    if abs(drift) > DRIFT_TOL_S:
+        failures.append(f"drift {drift * 1e3:.1f} ms")
+    if late.max() > STALL_TOL_S:
+        failures.append(f"a message {late.max():.2f} s late")
+    return failures
+
+
+def test_pacing_check_passes_a_loaded_machine_and_fails_a_wrong_player() -> None:
+    """pacing_failures on synthetic receptions: exponential scheduler delays (mean 3 ms) and stalls pass; a rate
+    off by 1 %, one message a period early, a burst, every message a period late after the first one fail."""
+    rng = np.random.default_rng(20221)
+    n, period = 100, 0.01
+    delays = rng.exponential(3e-3, n) + np.where(rng.random(n) < 0.05, rng.uniform(0.02, 0.2, n), 0.0)
+    assert pacing_failures(delays - delays[0], period) == []
+    schedule = np.arange(n) * period
+    assert pacing_failures(schedule * 0.01 + delays, period)  # rate 1 % off: 10 ms over 1 s
+    early = delays.copy()
+    early[60] -= period
+    assert pacing_failures(early, period)
+    assert pacing_failures(-schedule, period)  # everything at once
+    assert pacing_failures(np.r_[0.0, np.full(n - 1, period * 1.5)] + delays * 0.1, period)
+    late = delays * 0.1 + np.where(np.arange(n) % 2 == 0, 0.0, 2.5 * period)  # every other one late
+    assert pacing_failures(late, period)
+
+
 @pytest.mark.parametrize("rate", [1.0, 2.0])
 def test_timing_filter_offset_and_clock(rate: float, domain: int, listener_factory: MakeListener) -> None:
     offset = 2.5  # s: play the last 2 s of the 4.5 s sample
@@ -157,10 +199,11 @@ def test_timing_filter_offset_and_clock(rate: float, domain: int, listener_facto
     assert listener.on(IMU_REAR) == []  # filtered out
     assert [t for _, t in imu] == expected  # from the offset on, none lost (50 Hz, best effort)
     assert len(listener.on(topics.ACCELERATION)) >= 0.9 * 33
-    err = np.abs(lateness(imu, rate))
-    print(f"rate {rate}: |e| median {np.median(err) * 1e3:.2f} ms, max {err.max() * 1e3:.2f} ms")
-    assert np.median(err) < MEDIAN_TOL_S and np.percentile(err, 95) < P95_TOL_S and err.max() < MAX_TOL_S
-    assert abs(lateness(imu, rate)[-1]) < DRIFT_TOL_S
+    err = lateness(imu, rate)
+    late = err - np.percentile(err, 5)
+    print(f"rate {rate}: late median {np.median(late) * 1e3:.2f} ms, p95 {np.percentile(late, 95) * 1e3:.2f} ms, "
+          f"max {late.max() * 1e3:.2f} ms, min {late.min() * 1e3:.2f} ms")
+    assert pacing_failures(err, IMU_PERIOD_S / rate) == []
     clock = [t for _, t in listener.on(topics.CLOCK)]
     assert clock[0] >= start and np.all(np.diff(clock) == 10_000_000)  # 100 Hz on the bag's time line
     assert "real time" in output

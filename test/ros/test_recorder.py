@@ -60,6 +60,21 @@ def publish(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
     return dds_helpers.spawn_node_process([sys.executable, str(PUBLISHER), *args], env)
 
 
+def wait_flushed(recorder: subprocess.Popen[str], at_least: int, timeout: float = 60.0) -> str:
+    """Read the recorder's (debug) log until it reports `flushed N messages` with N >= at_least; the log so far."""
+    assert recorder.stdout is not None
+    seen, deadline = "", time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = recorder.stdout.readline()
+        if not line:
+            break
+        seen += line
+        found = re.search(r"flushed (\d+) messages", line)
+        if found and int(found.group(1)) >= at_least:
+            return seen
+    raise AssertionError(f"the recorder never flushed {at_least} messages:\n{seen[-2000:]}")
+
+
 def read_until(proc: subprocess.Popen[str], prefix: str, timeout: float = 60.0) -> tuple[int, str]:
     """Read the process' output until a line "<prefix> <n>"; returns n and the output so far."""
     assert proc.stdout is not None
@@ -133,9 +148,12 @@ def test_sigkill_then_cli_repair_recovers_the_written_chunks(
         acked = 0
         while acked < 200:
             acked, _ = read_until(pub, "ACKED")
-        time.sleep(0.6)  # > 2 flush periods: everything acknowledged so far is in a chunk on disk
+        # until the recorder says everything acknowledged so far is in a chunk on disk (a fixed 0.6 s, 3 flush
+        # periods, was not always enough on 2 busy cores)
+        seen = wait_flushed(recorder, acked)
         recorder.send_signal(signal.SIGKILL)
         log, _ = recorder.communicate(timeout=10)
+        log = seen + log
     finally:
         dds_helpers.stop_process_group(pub)
         dds_helpers.stop_process_group(recorder)
