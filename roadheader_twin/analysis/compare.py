@@ -150,6 +150,7 @@ def compare(
         "generated_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "twin_source": condition.twin_source,
         "condition": condition.describe(),
+        "provenance": condition.provenance,
         "reference": {"name": reference.name, "source": reference.source, "kind": reference.kind,
                       "bin_hz": reference.bin_hz, "notes": notes, "unmatched": list(reference.unmatched)},
         "conventions": {

@@ -14,6 +14,8 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from roadheader_twin.config.loading import condition_provenance
+
 if TYPE_CHECKING:
     from roadheader_twin.config import TwinConfig
 
@@ -79,6 +81,8 @@ class RunCondition:
     config_source: str = ""
     notes: tuple[str, ...] = ()  # for the report, e.g. blocks lost in a paced recording
     fault_lines: tuple[tuple[float, str, str], ...] = ()  # (Hz, label, fault kind): configured faults' lines
+    # how a shipped condition was made (config/fp6_paper.yaml's provenance block, config.condition_provenance)
+    provenance: dict[str, Any] | None = dataclasses.field(default=None, compare=False, hash=False)
 
     @property
     def rotation_hz(self) -> float:
@@ -142,6 +146,7 @@ class RunCondition:
             twin_source=twin_source,
             config_source=config_source,
             fault_lines=configured_fault_lines(config),
+            provenance=condition_provenance(config),
         )
 
 

@@ -213,6 +213,18 @@ def _imgs(out: Path, figs: dict[str, str], kind: str, caption: str) -> list[str]
     ]
 
 
+def _provenance_section(provenance: dict[str, Any] | None) -> list[str]:
+    """'How this condition was made': the condition file's provenance block (config.provenance), if any."""
+    if not provenance:
+        return []
+    rows = "".join(
+        f"<tr><th>{html.escape(str(k))}</th>"
+        f"{_cell(v if isinstance(v, str) else json.dumps(v, ensure_ascii=False), cls='t')}</tr>"
+        for k, v in provenance.items()
+    )
+    return [f'<h2>How this condition was made</h2><table id="provenance-table">{rows}</table>']
+
+
 def write_html(result: dict[str, Any], out: Path) -> Path:
     """Write out/report.html from the stats.json content and the PNGs already in `out`."""
     ref, conv, cond = result["reference"], result["conventions"], result["condition"]
@@ -232,6 +244,7 @@ def write_html(result: dict[str, Any], out: Path) -> Path:
         f"<p>Generated {html.escape(result['generated_utc'])}. Twin: {html.escape(result['twin_source'])}. "
         f"Reference: {html.escape(ref['name'])} — {html.escape(str(ref['source']))}.</p>",
         f'<h2>Condition</h2><table id="condition-table">{cond_rows}</table>',
+        *_provenance_section(result.get("provenance")),
         '<h2>Notes</h2><div class="note"><ul>' + "".join(f"<li>{html.escape(n)}</li>" for n in notes)
         + "</ul></div>",
         "<h2>Time-domain statistics (Table 2 style)</h2>", _stats_table(result["stats"]),

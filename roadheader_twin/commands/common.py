@@ -19,7 +19,9 @@ SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the node
 def add_config_options(parser: argparse.ArgumentParser) -> None:
     """--condition and --set: which configuration a command runs."""
     parser.add_argument(
-        "--condition", default="fp6", help="fp6, fp10 or an overlay YAML file on config/xtr260.yaml (default fp6)"
+        "--condition", default="fp6",
+        help="fp6, fp10, fp6_paper (fp6 calibrated to the paper) or an overlay YAML file on config/xtr260.yaml "
+        "(default fp6)",
     )
     parser.add_argument(
         "--set",

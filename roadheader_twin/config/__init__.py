@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from roadheader_twin.config.consistency import check_consistency, output_period
 from roadheader_twin.config.loading import (
+    condition_provenance,
     config_dir,
     config_from_file,
     config_from_text,
@@ -53,7 +54,8 @@ __all__ = [
     "BearingConfig", "BearingWearFault", "BearingsConfig", "DriveConfig", "FaultsConfig", "HeadConfig",
     "ImpactsConfig", "IntegratorConfig", "LoadConfig", "LostPicksFault", "RaceDefectFault", "RotorConfig",
     "SensorConfig", "SensorPointConfig", "ShellConfig", "SplineWearFault", "TwinConfig", "UnbalanceFault",
-    "check_consistency", "config_dir", "config_from_file", "config_from_text", "config_value", "load_config",
+    "check_consistency", "condition_provenance", "config_dir", "config_from_file", "config_from_text",
+    "config_value", "load_config",
     "output_period", "parse_config_text", "parse_override", "resolve_condition", "sensor_point_dict", "spec",
     "with_values", "yaml_load",
 ]

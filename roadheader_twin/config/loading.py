@@ -11,6 +11,7 @@ from typing import Any
 import yaml
 
 from roadheader_twin.config.consistency import check_consistency
+from roadheader_twin.config.provenance import read_provenance, without_provenance
 from roadheader_twin.config.schema import BASE_FILE, CONDITIONS, OPTIONAL_DEFAULTS, POINTS_SECTION, TwinConfig
 from roadheader_twin.config.sensor_points import sensor_points_from
 from roadheader_twin.config.validate import SCHEMA, SECTIONS, build, check_value, flatten
@@ -59,6 +60,31 @@ def resolve_condition(condition: str) -> list[Path]:
     return files
 
 
+def condition_provenance(config: TwinConfig) -> dict[str, Any] | None:
+    """For a run of a shipped condition whose file has a provenance block (config/fp6_paper.yaml): that block
+    plus `file` and `differs_from_file` (the dotted keys whose run value differs from the file's, e.g. a --set
+    on top of it; empty for the condition as shipped). None for any other run (provenance.py)."""
+    if config.condition not in CONDITIONS:
+        return None
+    path = resolve_condition(config.condition)[-1]
+    block = read_provenance(path)
+    if block is None:
+        return None
+    shipped, ran = _dotted(load_config(config.condition).to_dict()), _dotted(config.to_dict())
+    differs = sorted(k for k in set(shipped) | set(ran) if shipped.get(k) != ran.get(k))
+    return {**block, "file": f"config/{path.name}", "differs_from_file": differs}
+
+
+def _dotted(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            out.update(_dotted(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
 def load_config(
     condition: str = "fp6",
     overrides: Iterable[str] = (),
@@ -69,7 +95,7 @@ def load_config(
     each (mapping, source name) of `mappings` (e.g. a bag's stored configuration), then `--set` overrides."""
     layers: list[dict[str, tuple[Any, str]]] = []
     for path in files if files is not None else resolve_condition(condition):
-        layers.append(flatten(read_yaml(path), str(path)))
+        layers.append(flatten(without_provenance(read_yaml(path), str(path)), str(path)))
     for data, source in mappings:
         layers.append(flatten(data, source))
     override_layer: dict[str, tuple[Any, str]] = {}
