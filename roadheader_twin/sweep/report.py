@@ -41,9 +41,24 @@ def _unit(channel: str) -> str:
     return ACCELERATION_CHANNELS[channel][2]
 
 
+# Fixed margins instead of layout="constrained" and bbox_inches="tight": those drew every figure two to three
+# times and were half of a 48-run sweep's report time (2.6 -> 1.2 s CPU), the serial tail of every sweep.
+MARGIN_IN = {"left": 0.9, "right": 0.15, "bottom": 0.65, "top": 0.35}  # inches: tick labels, axis labels, titles
+
+
+def _subplots(rows: int, cols: int, figsize: tuple[float, float]) -> tuple[Any, Any]:
+    """A figure of rows x cols panels with the report's fixed margins (in inches, whatever its size)."""
+    fig, axes = plt.subplots(rows, cols, figsize=figsize)
+    width, height = figsize
+    fig.subplots_adjust(left=MARGIN_IN["left"] / width, right=1 - MARGIN_IN["right"] / width,
+                        bottom=MARGIN_IN["bottom"] / height, top=1 - MARGIN_IN["top"] / height,
+                        wspace=0.35, hspace=0.5)
+    return fig, axes
+
+
 def _png(fig: Any) -> str:
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=90, bbox_inches="tight")
+    fig.savefig(buffer, format="png", dpi=90)
     plt.close(fig)
     return base64.b64encode(buffer.getvalue()).decode("ascii")
 
@@ -73,7 +88,7 @@ def histograms(table: RunTable, grouped: list[list[Row]]) -> str:
     else:
         groups = [("all points", [r for rows in grouped for r in rows])]
         note = f", the runs of all {len(grouped)} design points pooled"
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), layout="constrained")
+    fig, axes = _subplots(2, 4, (13, 6))
     for ax, channel in zip(axes.flat, CHANNELS, strict=False):
         ax.set_title(channel, fontsize=10)
         ax.set_xlabel(f"RMS [{_unit(channel)}]", fontsize=9)
@@ -107,7 +122,7 @@ def versus_parameter(table: RunTable, grouped: list[list[Row]], key: str, statis
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
     categories = list(dict.fromkeys(map(str, values)))
     xs = np.asarray(values, dtype=np.float64) if numeric else np.asarray([categories.index(str(v)) for v in values])
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), layout="constrained")
+    fig, axes = _subplots(2, 4, (13, 6))
     for ax, channel in zip(axes.flat, CHANNELS, strict=False):
         stats = [_point_stats(rows, stat_column(channel, statistic)) for rows in grouped]
         means = np.asarray([m for m, _ in stats])
@@ -124,7 +139,7 @@ def versus_parameter(table: RunTable, grouped: list[list[Row]], key: str, statis
 
 def running_mean(table: RunTable, grouped: list[list[Row]]) -> str:
     """Running mean of the head RMS over the seeds (seed order) with its 95 % band, for the first points."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), layout="constrained")
+    fig, axes = _subplots(1, 2, (12, 4))
     for ax, channel in zip(axes, ("head.ax", "head.ay"), strict=True):
         for p in range(min(len(grouped), MAX_RUNNING_POINTS)):
             x = _values(grouped[p], stat_column(channel, "rms"))
@@ -151,7 +166,7 @@ def sensitivity_section(sensitivity: dict[str, Any]) -> str:
         return f"<p>Sobol indices not computed: {html.escape(str(sensitivity['error']))}</p>"
     channels: dict[str, dict[str, dict[str, float]]] = sensitivity["channels"]
     keys = list(next(iter(channels.values())))
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), layout="constrained")
+    fig, axes = _subplots(2, 4, (13, 6))
     width = 0.38
     for ax, (channel, indices) in zip(axes.flat, channels.items(), strict=False):
         pos = np.arange(len(keys))
