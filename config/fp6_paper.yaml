@@ -8,10 +8,11 @@ condition: fp6_paper
 provenance:
   made_by: >-
     roadheader-twin calibrate --condition fp6 --set shell.enabled=true --set load.impacts.enabled=true
-    --reference paper --seeds 4 --duration 20 --out DIR
+    --reference paper --seeds 4 --duration 20 --max-steps 30 --out DIR
   commit: >-
     442f4a0 (branch impact, 2026-12-15; the same command on main after the merges, 2026-12-15 14:00 UTC, gave
-    the same result to every printed digit: common random numbers)
+    the same result to every printed digit: common random numbers). 30 steps was then the default; the default
+    is now 15 (chi2 1.74 in 146 evaluations, also inside the tolerance)
   values: >-
     the fitted values of that run as docs/calibration.md reports them, 2-3 significant digits (the run's own
     calibrated.yaml was not kept); the rounded set is what was checked here (table2_check)

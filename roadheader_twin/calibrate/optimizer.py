@@ -23,7 +23,10 @@ from roadheader_twin.calibrate.objective import Candidate, Objective
 from roadheader_twin.channels import FloatArray
 
 FD_STEP = 5e-3
-MAX_STEPS = 30  # residual evaluations of least_squares (each accepted step adds one Jacobian batch)
+# residual evaluations of least_squares (each accepted step adds one Jacobian batch). 15, not 30: against the
+# paper (6 entries, 11 keys, rank 4) trf spent the second half of 30 creeping along the valley of equally good
+# fits: chi2 1.74 after 146 evaluations, 1.37 after 315, both inside the acceptance (docs/calibration.md).
+MAX_STEPS = 15
 FTOL = 1e-4
 XTOL = 1e-3
 GTOL = 1e-6
