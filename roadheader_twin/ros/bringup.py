@@ -65,6 +65,7 @@ FASTDDS_XML = "fastdds_twin.xml"
 PARAMS_YAML = "twin_params.yaml"  # the shipped defaults, passed before the run's own params file
 PACKAGE = "roadheader_twin"
 _PR_SET_PDEATHSIG = 1
+RECORDER_GRACE_S = 15.0  # s from SIGINT to SIGTERM for the recorder (its drain: 2 x drain_timeout_s + close)
 
 
 @dataclass
@@ -354,8 +355,9 @@ class Supervisor:
             with suppress(ProcessLookupError):
                 os.killpg(node.proc.pid, sig)
 
-    def stop(self, names: tuple[str, ...]) -> None:
-        """SIGINT, then SIGTERM, then SIGKILL (stop_timeout s apart) to each node still running, in order."""
+    def stop(self, names: tuple[str, ...], grace: float | None = None) -> None:
+        """SIGINT, then SIGTERM, then SIGKILL (stop_timeout s apart; `grace` s after the SIGINT if given) to
+        each node still running, in order."""
         for name in names:
             node = self.nodes.get(name)
             if node is None:
@@ -364,8 +366,9 @@ class Supervisor:
                 if node.proc.poll() is not None:
                     break
                 self.signal(name, sig)
+                wait = grace if grace is not None and sig == signal.SIGINT else self.options.stop_timeout
                 with suppress(subprocess.TimeoutExpired):
-                    node.proc.wait(timeout=self.options.stop_timeout)
+                    node.proc.wait(timeout=wait)
             with suppress(ProcessLookupError):  # anything the node left in its group
                 os.killpg(node.proc.pid, signal.SIGKILL)
 
@@ -444,9 +447,9 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
                 if not finished and not silent and not sup.failed():
                     report.failures.append(f"the nodes did not finish within {limit:g} s of wall time")
             except KeyboardInterrupt:
-                report.interrupted = True
-                echo("roadheader-twin up: interrupted, ending the run")
-                with _stopping(echo):
+                with _stopping(echo):  # before the message: a Ctrl-C once it is shown cannot abort the stop
+                    report.interrupted = True
+                    echo("roadheader-twin up: interrupted, ending the run")
                     sup.signal(PRODUCERS[-1], signal.SIGINT)
                     sup.wait(PRODUCERS, options.drain_timeout)
             except RuntimeError as error:
@@ -532,7 +535,8 @@ def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> No
         sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
     sup.stop(tuple(reversed(PRODUCERS)))
     sup.stop(MONITORING)  # running until stopped (SIGINT: last diagnostics, summary)
-    sup.stop((RECORDER,))
+    # the recorder drains: up to 4 s for the producers to go, up to 4 s more for its readers' backlog
+    sup.stop((RECORDER,), grace=RECORDER_GRACE_S)
     if RECORDER in sup.nodes and sup.nodes[RECORDER].proc.returncode not in (0, None):
         report.failures.append(f"recorder exited with code {sup.nodes[RECORDER].proc.returncode}")
 

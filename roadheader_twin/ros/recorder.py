@@ -30,7 +30,8 @@ always the wall-clock receive time (DDS reception timestamp) in ns.
 Readiness: once subscribed to every expected topic, the node writes `<out_dir>/.recorder_ready` (JSON: pid,
 topics) and logs "recorder ready: ...". A supervisor starts the producers after that. SIGINT keeps recording
 until no publisher is left on the recorded topics (the producers have sent their end-of-run markers and
-gone) or drain_timeout_s has passed; SIGTERM stops at once. Either way the bag is closed (complete: summary,
+gone) or drain_timeout_s has passed, then writes what is still queued until DRAIN_QUIET_S pass without a
+message (at most drain_timeout_s more); SIGTERM stops at once. Either way the bag is closed (complete: summary,
 footer, metadata.yaml), the ready file removed, and the node exits 0.
 """
 
@@ -71,6 +72,7 @@ from roadheader_twin.ros.params import refuse_undeclared
 NODE_NAME = "recorder"
 READY_FILE = ".recorder_ready"
 LOG_TIMES = ("stamp", "receive")
+DRAIN_QUIET_S = 0.25  # s without a message after the producers left: the readers' caches are empty
 SWITCH_OVERLAP_S = 1.0  # s both subscriptions of a QoS switch stay alive (duplicates are dropped)
 RECENT_KEYS = 10_000  # per topic: samples remembered to drop one delivered twice (a QoS switch's resends)
 NAMESPACE_KEY = "roadheader_twin.namespace"  # custom_data: the namespace the twin was recorded in
@@ -350,6 +352,21 @@ class Recorder(Node):
             self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.out_dir}{twice}")
 
 
+def drain_backlog(executor: SingleThreadedExecutor, node: Recorder, signals: StopSignals, limit_s: float) -> None:
+    """Write what is still in the readers' caches once the producers have gone: spin until no message arrived
+    for DRAIN_QUIET_S (at most `limit_s` more, SIGTERM stops at once). On a busy machine the recorder can lag
+    seconds behind a fast run; five spins here lost the last 13 s of /clock and the Imu topics of a 20 s run."""
+    deadline = time.monotonic() + limit_s
+    quiet_until = time.monotonic() + DRAIN_QUIET_S
+    while not signals.terminated and time.monotonic() < deadline:
+        before = node.writer.message_count
+        executor.spin_once(timeout_sec=0.01)
+        if node.writer.message_count != before:
+            quiet_until = time.monotonic() + DRAIN_QUIET_S
+        elif time.monotonic() > quiet_until:
+            return
+
+
 def spin_recorder(
     parameters: Sequence[Parameter[Any]] = (), duration_s: float | None = None, args: Sequence[str] | None = None
 ) -> int:
@@ -371,8 +388,7 @@ def spin_recorder(
             drain_until = time.monotonic() + node.options.drain_timeout_s
             while not signals.terminated and time.monotonic() < drain_until and not node.producers_left():
                 executor.spin_once(timeout_sec=0.05)
-            for _ in range(5):  # what is already in the readers' caches
-                executor.spin_once(timeout_sec=0.01)
+            drain_backlog(executor, node, signals, node.options.drain_timeout_s)
     except ExternalShutdownException:
         pass
     finally:

@@ -133,6 +133,20 @@ def _start_up(tmp_path: Path, *args: str) -> subprocess.Popen[str]:
     )
 
 
+def _read_until(proc: subprocess.Popen[str], text: str, timeout: float = 40.0) -> str:
+    """The process' output up to and including the first line that contains `text` (AssertionError if none)."""
+    assert proc.stdout is not None
+    seen, deadline = "", time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        seen += line
+        if text in line:
+            return seen
+    raise AssertionError(f"no line with {text!r}:\n{seen}")
+
+
 def _wait_running(tmp_path: Path, proc: subprocess.Popen[str]) -> dict[str, int]:
     """Until the three nodes run and the load generator publishes; node -> pid."""
     dds_helpers.wait_until(
@@ -174,10 +188,12 @@ def test_up_sigint_stops_everything(tmp_path: Path) -> None:
         assert len(_processes_of_run(proc.pid)) >= 3
         time.sleep(1.0)
         os.kill(proc.pid, signal.SIGINT)
-        time.sleep(0.3)
+        # the second Ctrl-C once `up` says it is stopping (a fixed 0.3 s could land before, on a busy machine)
+        seen = _read_until(proc, "interrupted, ending the run")
         if proc.poll() is None:
             os.kill(proc.pid, signal.SIGINT)
         output, _ = proc.communicate(timeout=40)
+        output = seen + output
     finally:
         dds_helpers.stop_process_group(proc)
     assert proc.returncode == 130, output
@@ -238,9 +254,16 @@ def test_paced_mode_runs_at_wall_clock_rate(tmp_path: Path) -> None:
         blocks = [sensor_block_from_msg(m) for _, m in c.messages[topics.ACCELERATION]]
     assert proc.returncode == 0, output
     ticks = [(t, m.clock.sec + m.clock.nanosec * 1e-9) for t, m in clock]
-    (w0, s0), (w1, s1) = ticks[0], ticks[-1]
+    (w0, _), (w1, _) = ticks[0], ticks[-1]
     assert w1 - w0 >= 10.0, (ticks[0], ticks[-1])
-    rate = (s1 - s0) / (w1 - w0)
+    # the rate from the lower envelope of reception - sim time in the first and the last quarter: a busy
+    # machine only delays a tick, and one stalled end tick must not move the rate (it did by ~1 % per 100 ms)
+    wall, sim = np.array([t for t, _ in ticks]), np.array([s for _, s in ticks])
+    quarter = len(ticks) // 4
+    first, last = slice(0, quarter), slice(len(ticks) - quarter, len(ticks))
+    span = float(np.median(sim[last]) - np.median(sim[first]))
+    lag = float(np.percentile(wall[last] - sim[last], 5) - np.percentile(wall[first] - sim[first], 5))
+    rate = span / (span + lag)
     assert rate == pytest.approx(1.0, rel=0.02), rate
     for before, after in itertools.pairwise(blocks):
         assert after.first_index == before.first_index + len(before), "a block was lost"
