@@ -65,7 +65,7 @@ FASTDDS_XML = "fastdds_twin.xml"
 PARAMS_YAML = "twin_params.yaml"  # the shipped defaults, passed before the run's own params file
 PACKAGE = "roadheader_twin"
 _PR_SET_PDEATHSIG = 1
-RECORDER_GRACE_S = 15.0  # s from SIGINT to SIGTERM for the recorder (its drain: 2 x drain_timeout_s + close)
+RECORDER_GRACE_S = 130.0  # s from SIGINT to SIGTERM for the recorder: its drain and backlog (recorder.py)
 
 
 @dataclass
@@ -535,7 +535,7 @@ def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> No
         sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
     sup.stop(tuple(reversed(PRODUCERS)))
     sup.stop(MONITORING)  # running until stopped (SIGINT: last diagnostics, summary)
-    # the recorder drains: up to 4 s for the producers to go, up to 4 s more for its readers' backlog
+    # the recorder drains: up to 4 s for the producers to go, then its readers' backlog (long on a busy machine)
     sup.stop((RECORDER,), grace=RECORDER_GRACE_S)
     if RECORDER in sup.nodes and sup.nodes[RECORDER].proc.returncode not in (0, None):
         report.failures.append(f"recorder exited with code {sup.nodes[RECORDER].proc.returncode}")

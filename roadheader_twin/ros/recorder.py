@@ -31,7 +31,7 @@ Readiness: once subscribed to every expected topic, the node writes `<out_dir>/.
 topics) and logs "recorder ready: ...". A supervisor starts the producers after that. SIGINT keeps recording
 until no publisher is left on the recorded topics (the producers have sent their end-of-run markers and
 gone) or drain_timeout_s has passed, then writes what is still queued until DRAIN_QUIET_S pass without a
-message (at most drain_timeout_s more); SIGTERM stops at once. Either way the bag is closed (complete: summary,
+message (at most BACKLOG_LIMIT_S more); SIGTERM stops at once. Either way the bag is closed (complete: summary,
 footer, metadata.yaml), the ready file removed, and the node exits 0.
 """
 
@@ -73,6 +73,7 @@ NODE_NAME = "recorder"
 READY_FILE = ".recorder_ready"
 LOG_TIMES = ("stamp", "receive")
 DRAIN_QUIET_S = 0.25  # s without a message after the producers left: the readers' caches are empty
+BACKLOG_LIMIT_S = 120.0  # s at most for that backlog (finite: its publishers are gone); ~700 messages/s loaded
 SWITCH_OVERLAP_S = 1.0  # s both subscriptions of a QoS switch stay alive (duplicates are dropped)
 RECENT_KEYS = 10_000  # per topic: samples remembered to drop one delivered twice (a QoS switch's resends)
 NAMESPACE_KEY = "roadheader_twin.namespace"  # custom_data: the namespace the twin was recorded in
@@ -354,8 +355,9 @@ class Recorder(Node):
 
 def drain_backlog(executor: SingleThreadedExecutor, node: Recorder, signals: StopSignals, limit_s: float) -> None:
     """Write what is still in the readers' caches once the producers have gone: spin until no message arrived
-    for DRAIN_QUIET_S (at most `limit_s` more, SIGTERM stops at once). On a busy machine the recorder can lag
-    seconds behind a fast run; five spins here lost the last 13 s of /clock and the Imu topics of a 20 s run."""
+    for DRAIN_QUIET_S (at most `limit_s` more, SIGTERM stops at once). On a busy machine the recorder lags
+    seconds behind a fast run (every sample acknowledged, so the producers have exited): five spins here lost
+    the last 13 s of /clock and the Imu topics of a 20 s run, and a 4 s bound still lost most of them."""
     deadline = time.monotonic() + limit_s
     quiet_until = time.monotonic() + DRAIN_QUIET_S
     while not signals.terminated and time.monotonic() < deadline:
@@ -388,7 +390,7 @@ def spin_recorder(
             drain_until = time.monotonic() + node.options.drain_timeout_s
             while not signals.terminated and time.monotonic() < drain_until and not node.producers_left():
                 executor.spin_once(timeout_sec=0.05)
-            drain_backlog(executor, node, signals, node.options.drain_timeout_s)
+            drain_backlog(executor, node, signals, BACKLOG_LIMIT_S)
     except ExternalShutdownException:
         pass
     finally:
