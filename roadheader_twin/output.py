@@ -30,6 +30,7 @@ TIMESERIES = "timeseries.npz"
 SUMMARY = "summary.json"
 CONFIG = "config.yaml"
 BAG = "bag"
+OUTPUT_FILES = (TIMESERIES, SUMMARY, CONFIG, TIMESERIES + ".tmp.npz", SUMMARY + ".tmp")  # files of the folder
 
 FloatArray = npt.NDArray[np.float64]
 

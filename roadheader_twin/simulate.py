@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from roadheader_twin.blocks import LOAD_BLOCK_SAMPLES, LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import TwinConfig
+from roadheader_twin.config import TwinConfig, output_period
 from roadheader_twin.errors import SimulationDivergedError
 from roadheader_twin.model.dofs import dof_set
 from roadheader_twin.model.integrator import RotorDivergedError, RotorIntegrator, concatenate_states
@@ -57,6 +57,23 @@ class SimulationResult:
         """Sim time reached in s."""
         state = self.state()
         return (state.first_index + len(state) - 1) * state.period if len(state) else 0.0
+
+
+STATE_COPIES = 3  # a run's states live as blocks, as their concatenation (SimulationResult.state) and in np.savez
+FACTOR_BYTES = 16  # per pick and load sample: the z and y factors (float32) and their float64 intermediates
+LOAD_SAMPLE_BYTES = 64  # per load sample: Ra, Rb, Rc, M, engaged and the two factor columns of the LoadBlocks
+
+
+def run_memory_bytes(config: TwinConfig, duration: float) -> float:
+    """Peak bytes a finite run of warm-up + `duration` s holds (an upper estimate, ~11 MB per s of fp6): rotor
+    states at the output rate (A-N7), pick-load factors at load.dt (A-N4) and the sensor samples."""
+    total = config.integrator.warmup + duration
+    n_dof = dof_set(config.shell.enabled).n
+    state_bytes = (3 * n_dof + 9) * 8 * STATE_COPIES  # q, qd, qdd, 4 bearing forces, 4 head loads, iterations
+    picks = config.head.lines * config.head.helices
+    load_bytes = picks * FACTOR_BYTES + LOAD_SAMPLE_BYTES
+    sensor_bytes = config.sensor.sample_rate * len(sensor_channels(config)) * 8 * 2
+    return total * (state_bytes / output_period(config) + load_bytes / config.load.dt + sensor_bytes)
 
 
 def run(

@@ -12,7 +12,14 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from roadheader_twin.channels import Channel
-from roadheader_twin.commands.common import check_input_file, check_out_file, out_path, prepare_out_dir
+from roadheader_twin.commands.common import (
+    check_input_file,
+    check_out_file,
+    in_path,
+    nonempty,
+    out_path,
+    prepare_out_dir,
+)
 from roadheader_twin.errors import ArgumentError
 
 
@@ -56,7 +63,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from roadheader_twin.commands.sources import load_twin_channels
 
     check_reference(args.reference, args.map)
-    out = prepare_out_dir(args.out)
+    out = prepare_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))
     run = load_twin_channels(args.src)
     mapping = check_map(args.map, run.channels)
     result = run_compare(run.channels, run.states or None, args.reference, run.condition, mapping=mapping or None)
@@ -98,9 +105,10 @@ def channel_map(text: str) -> tuple[str, str]:
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the subcommands of this module."""
     compare = sub.add_parser("compare", help="twin vs paper / measurement: report.html, PNGs, stats.json")
-    compare.add_argument("src", help="simulate output folder, bag directory, or a folder with bag/")
+    compare.add_argument("src", type=in_path, help="simulate output folder, bag directory, or a folder with bag/")
     compare.add_argument(
         "--reference",
+        type=nonempty,
         default="paper",
         help="paper (Tables 2-3), paper:<case>, or a measurement file (.uff .unv .58 .mat .csv); default paper",
     )
@@ -119,7 +127,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     compare.set_defaults(handler=cmd_compare)
 
     export = sub.add_parser("export-uff", help="twin accelerations as UFF 58 time series (+ PSDs)")
-    export.add_argument("src", help="simulate output folder, bag directory, or a folder with bag/")
+    export.add_argument("src", type=in_path, help="simulate output folder, bag directory, or a folder with bag/")
     export.add_argument(
         "--out", type=out_path, required=True, metavar="FILE.uff", help="UFF file to write (overwritten)"
     )

@@ -5,19 +5,27 @@ from __future__ import annotations
 import argparse
 import json
 
-from roadheader_twin.commands.common import add_config_options, out_path, positive_float, prepare_out_dir, seed
+from roadheader_twin.commands.common import (
+    add_config_options,
+    check_run_size,
+    out_path,
+    positive_float,
+    prepare_out_dir,
+    seed,
+)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline simulation: time series, summary.json and a bag in --out."""
     from roadheader_twin.config import load_config
     from roadheader_twin.errors import PathError
-    from roadheader_twin.output import BAG, write_simulation
+    from roadheader_twin.output import BAG, OUTPUT_FILES, write_simulation
     from roadheader_twin.progress import Progress
     from roadheader_twin.simulate import run
 
     config = load_config(args.condition, args.overrides)
-    out = prepare_out_dir(args.out)  # before the run: an unusable --out must not cost the results
+    check_run_size(config, args.duration)
+    out = prepare_out_dir(args.out, outputs=OUTPUT_FILES)  # before the run: an unusable --out must not cost it
     if not args.no_bag and (out / BAG).exists():  # the bag writer never overwrites a bag
         raise PathError(out / BAG, "exists already (an earlier run?): choose another --out, remove it or --no-bag")
     total = config.integrator.warmup + args.duration

@@ -35,6 +35,7 @@ from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.blocks import SensorBlock, StateBlock
 from roadheader_twin.channels import Channel
 from roadheader_twin.channels import sensor_channels as configured_channels
+from roadheader_twin.commands.common import MIN_ANALYSED_SAMPLES, probe
 from roadheader_twin.config import TwinConfig, config_from_file, config_from_text, load_config
 from roadheader_twin.errors import BagError, ConfigError, DataFormatError
 from roadheader_twin.io.bag.metadata import CONFIG_KEY, METADATA_FILE, read_metadata
@@ -86,9 +87,23 @@ def _timeseries(run_dir: Path, n_dof: int) -> tuple[StateBlock, float]:
     except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, TypeError, IndexError) as exc:
         raise DataFormatError(path, f"damaged ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})"
                               ) from None
-    if len(state) < 2 or state.q.ndim != 2 or state.q.shape[1] != n_dof:
-        raise DataFormatError(path, f"q has shape {state.q.shape}, expected (n >= 2, {n_dof}) for its configuration")
+    if state.q.ndim != 2 or state.q.shape[1] != n_dof:
+        raise DataFormatError(path, f"q has shape {state.q.shape}, expected (n, {n_dof}) for its configuration")
     return state, warmup
+
+
+def check_record(channels: list[Channel], where: Path) -> None:
+    """What a comparison or an export reads is a record: at least MIN_ANALYSED_SAMPLES finite samples per
+    channel after the warm-up (an emptied, cut or NaN-filled file is not)."""
+    n = min((len(c.data) for c in channels), default=0)
+    if n < MIN_ANALYSED_SAMPLES:
+        raise DataFormatError(where, f"{n} sample(s) after the warm-up, at least {MIN_ANALYSED_SAMPLES} needed for "
+                                     f"statistics and spectra")
+    for channel in channels:
+        bad = int(np.count_nonzero(~np.isfinite(channel.data)))
+        if bad:
+            raise DataFormatError(where, f"channel {channel.name}: {bad} of {len(channel.data)} samples are NaN or "
+                                         "infinite")
 
 
 def _simulate_folder(run_dir: Path) -> TwinRun:
@@ -97,8 +112,12 @@ def _simulate_folder(run_dir: Path) -> TwinRun:
         config, config_source = config_from_file(config_path), str(config_path)
     else:
         config, config_source = load_config(DEFAULT_CONDITION), f"default {DEFAULT_CONDITION} (no {output.CONFIG})"
-    state, warmup = _timeseries(run_dir, dof_set(config.shell.enabled).n)
     summary = _summary(run_dir)
+    diverged = summary.get("diverged")
+    if diverged:  # its record ends in the blow-up: statistics and spectra of it would describe the failure
+        raise DataFormatError(run_dir / output.SUMMARY, f"the run diverged ({diverged}): not a record to compare "
+                                                        "or export; run it again with a configuration that holds")
+    state, warmup = _timeseries(run_dir, dof_set(config.shell.enabled).n)
     seed, random_loads = summary.get("seed"), summary.get("random_loads")
     condition = _condition(config, run_dir, config_source).replace(
         warmup_s=warmup,
@@ -107,9 +126,11 @@ def _simulate_folder(run_dir: Path) -> TwinRun:
     )
     try:
         channels = acceleration_channels(state, warmup, configured_channels(config))
-        return TwinRun(channels, motion_channels(state, warmup), condition)
+        motion = motion_channels(state, warmup)
     except (ValueError, IndexError) as exc:
         raise DataFormatError(run_dir / output.TIMESERIES, f"inconsistent arrays ({exc})") from None
+    check_record(channels, run_dir / output.TIMESERIES)
+    return TwinRun(channels, motion, condition)
 
 
 def _bag_config(bag_dir: Path) -> tuple[TwinConfig, str]:
@@ -161,6 +182,7 @@ def _bag(bag_dir: Path) -> TwinRun:
         raise BagError(bag_dir, f"neither {twin_topics.ROTOR_STATE} nor {twin_topics.ACCELERATION} was recorded")
     if not channels or len(channels[0].data) < 2:
         raise BagError(bag_dir, f"no samples after the warm-up of {warmup:g} s")
+    check_record(channels, bag_dir)
     return TwinRun(channels, states, condition.replace(warmup_s=warmup))
 
 
@@ -169,7 +191,7 @@ def load_twin_channels(path: Path | str) -> TwinRun:
 
     Raises DataFormatError / BagError (one line, exit 2) for anything that is not a readable run."""
     p = Path(path)
-    if not p.exists():
+    if probe(p, "SRC") is None:
         raise DataFormatError(p, "not found")
     if (p / output.TIMESERIES).is_file():
         return _simulate_folder(p)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from roadheader_twin.config.schema import POINTS_SECTION, BearingConfig, LoadConfig, SensorConfig, TwinConfig
 from roadheader_twin.errors import ConfigError
 
+MIN_DT = 1e-9  # s, the smallest integrator.dt (A-N1) a run accepts
+
 
 def output_period(config: TwinConfig) -> float:
     """Interval of the recorded rotor states in s: integrator.dt * output_every (A-N7; 100 us = 10 kHz)."""
@@ -14,6 +16,9 @@ def output_period(config: TwinConfig) -> float:
 def check_consistency(config: TwinConfig) -> None:
     """Relations between values that a range cannot express (checked before anything runs)."""
     load, integ, head, sensor = config.load, config.integrator, config.head, config.sensor
+    if integ.dt < MIN_DT:  # 4/dt^2 of the Newmark coefficients overflows long before dt reaches 0
+        raise ConfigError(f"integrator.dt = {integ.dt:g} s is below {MIN_DT:g} s ({1 / MIN_DT:g} steps per "
+                          "simulated second; the model's highest modes need ~1e5)")
     ratio = load.dt / integ.dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ConfigError(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -17,6 +18,20 @@ from roadheader_twin.config.schema import (
 from roadheader_twin.config.validate import VALUE_REPR
 from roadheader_twin.errors import ConfigError
 
+NAME_PART = re.compile(r"[A-Za-z][A-Za-z0-9_]*")  # a point's and an axis's name: a ROS field and topic name part
+MAX_NAME = 64  # characters of <point>.<axis>: channel names travel in every message, file and plot label
+
+
+def _check_name(name: str, point: str, axis: str, source: str) -> None:
+    """<point>.<axis> names the channel everywhere (bags, UFF records, ROS topics): letters, digits and _."""
+    bad = next((part for part in (point, axis) if not NAME_PART.fullmatch(part)), None)
+    if bad is not None:
+        raise ConfigError(f"{source}: {POINTS_SECTION}.{VALUE_REPR.repr(name)}: {VALUE_REPR.repr(bad)} is not a "
+                          "name (a letter, then letters, digits or _; e.g. sensor_points.arm_mid.ay)")
+    if len(name) > MAX_NAME:
+        raise ConfigError(f"{source}: {POINTS_SECTION}.{name[:24]}...: the channel name has {len(name)} "
+                          f"characters, at most {MAX_NAME}")
+
 
 def sensor_points_from(merged: Mapping[str, tuple[Any, str]]) -> tuple[SensorPointConfig, ...]:
     """The sensor_points.* keys of the merged layers as points, in the order they first appear (S-P1)."""
@@ -27,6 +42,7 @@ def sensor_points_from(merged: Mapping[str, tuple[Any, str]]) -> tuple[SensorPoi
         if not point or not axis:
             raise ConfigError(f"{source}: {key}: expected {POINTS_SECTION}.<point>.<axis>.<term>, e.g. "
                               f"{POINTS_SECTION}.head.ax.xh: 1.0")
+        _check_name(name, point, axis, source)
         fields.setdefault(name, {})[term] = (value, source)
     return tuple(_sensor_point(name, terms) for name, terms in fields.items())
 

@@ -28,11 +28,11 @@ class AlarmLimits:
 
     def problem(self) -> str | None:
         """Why these limits are unusable, or None."""
-        if not 0 < self.alert <= self.trip:
+        if not (math.isfinite(self.trip) and 0 < self.alert <= self.trip):
             return f"expected 0 < alert <= trip, got alert {self.alert:g}, trip {self.trip:g}"
         if not 0 <= self.deadband < 1:
             return f"deadband {self.deadband:g}: expected 0 <= deadband < 1"
-        if self.min_duration_s < 0:
+        if not (math.isfinite(self.min_duration_s) and self.min_duration_s >= 0):
             return f"min_duration {self.min_duration_s:g} s: expected >= 0"
         return None
 

@@ -44,6 +44,19 @@ class MonitorSettingsError(TwinError, ValueError):
     """A monitor setting is out of range (the message names it; exit code 2)."""
 
 
+def _positive(value: float) -> bool:
+    return math.isfinite(value) and value > 0
+
+
+def check_node_timing(stale_after_s: float, diagnostic_period_s: float) -> None:
+    """The monitor node's wall-clock settings: STALE after `stale_after_s` s without data, a DiagnosticArray
+    every `diagnostic_period_s` s; both finite and > 0 (MonitorSettingsError otherwise)."""
+    if not _positive(stale_after_s):
+        raise MonitorSettingsError(f"stale_after_s {stale_after_s:g}: expected a finite number of s > 0")
+    if not _positive(diagnostic_period_s):
+        raise MonitorSettingsError(f"diagnostic_period_s {diagnostic_period_s:g}: expected a finite number of s > 0")
+
+
 @dataclass(frozen=True)
 class MonitorSettings:
     """Everything the monitor's numbers depend on. Times in s, frequencies in Hz, thresholds in mm/s."""
@@ -65,14 +78,18 @@ class MonitorSettings:
         lo, hi = self.velocity_band_hz
         edges = self.band_edges_hz
         problems = [
-            (self.window_s <= 0, f"window {self.window_s:g} s: expected > 0"),
-            (not 0 <= lo < hi, f"velocity band {lo:g}-{hi:g} Hz: expected 0 <= lo < hi"),
-            (any(b <= a for a, b in itertools.pairwise(edges)) or any(e < 0 for e in edges),
-             f"band edges {list(edges)}: expected ascending values >= 0"),
-            (self.order_window_s <= 0, f"order window {self.order_window_s:g} s: expected > 0"),
+            (not _positive(self.window_s), f"window {self.window_s:g} s: expected a finite number > 0"),
+            (not (math.isfinite(hi) and 0 <= lo < hi), f"velocity band {lo:g}-{hi:g} Hz: expected 0 <= lo < hi"),
+            (len(edges) < 2 or not all(math.isfinite(e) and e >= 0 for e in edges)
+             or any(b <= a for a, b in itertools.pairwise(edges)),
+             f"band edges {list(edges)}: expected at least two ascending finite values >= 0 (one band per pair)"),
+            (not _positive(self.order_window_s), f"order window {self.order_window_s:g} s: expected a finite "
+             "number > 0"),
             (self.rotation_orders < 0 or self.mesh_sidebands < 0, "order counts must be >= 0"),
-            (self.spectrum_period_s <= 0, f"spectrum period {self.spectrum_period_s:g} s: expected > 0"),
-            (self.spectrum_record_s < SEGMENT_S, f"spectrum record {self.spectrum_record_s:g} s: expected >= 4 s"),
+            (not _positive(self.spectrum_period_s), f"spectrum period {self.spectrum_period_s:g} s: expected a "
+             "finite number > 0"),
+            (not (math.isfinite(self.spectrum_record_s) and self.spectrum_record_s >= SEGMENT_S),
+             f"spectrum record {self.spectrum_record_s:g} s: expected a finite number >= 4 s"),
             (self.zone_table not in ZONE_TABLES, f"zone table {self.zone_table!r}: one of {', '.join(ZONE_TABLES)}"),
         ]
         for bad, text in problems:

@@ -42,6 +42,7 @@ from roadheader_twin.monitor.core import (
     ConditionMonitor,
     MonitorSettings,
     MonitorSettingsError,
+    check_node_timing,
     rotation_hz_from_state,
 )
 from roadheader_twin.monitor.wire import condition_fields, diagnostic_array_fields, spectrum_fields, status_fields
@@ -124,6 +125,7 @@ def settings_from(values: dict[str, Any], mesh_teeth: int) -> MonitorSettings:
         ),
     )
     settings.check()
+    check_node_timing(values["stale_after_s"], values["diagnostic_period_s"])
     return settings
 
 
