@@ -28,9 +28,11 @@ class ProgressBase:
             self._next_tenth += 0.1
         return True
 
-    def close(self) -> None:
-        """Close the bar, if there is one."""
+    def close(self, failed: bool = False) -> None:
+        """Close the bar, if there is one; `failed` erases it, so that the error is the only line left."""
         if self._bar is not None:
+            if failed:
+                self._bar.leave = False
             self._bar.close()
 
     def __enter__(self) -> Self:
@@ -39,7 +41,7 @@ class ProgressBase:
     def __exit__(
         self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
-        self.close()
+        self.close(failed=exc_type is not None)
 
 
 class Progress(ProgressBase):

@@ -45,14 +45,16 @@ from roadheader_twin.calibrate.uncertainty import (
     estimates,
     seed_covariance,
 )
+from roadheader_twin.checks import check_out_dir, check_run_size
 from roadheader_twin.config import TwinConfig, load_config, with_values
-from roadheader_twin.errors import PathError, TwinError
+from roadheader_twin.errors import TwinError
 from roadheader_twin.model.step_control import resolve_step
-from roadheader_twin.sweep.design import STEP_DEFAULT
-from roadheader_twin.sweep.engine import SweepEngine
+from roadheader_twin.sweep.design import MAX_RUNS, STEP_DEFAULT
+from roadheader_twin.sweep.engine import SweepEngine, default_workers
 from roadheader_twin.sweep.task import Row
 
 MIN_SEEDS = 2  # the seed scatter needs two runs per candidate
+OUTPUT_FILES = ("calibrated.yaml", "calibration.json", "report.html")  # what a calibration writes into its folder
 
 
 class StartFailedError(TwinError):
@@ -109,9 +111,7 @@ def _pinned_step(config: TwinConfig) -> tuple[list[str], dict[str, Any]]:
 
 def prepare(request: CalibrationRequest) -> tuple[Problem, TwinConfig, dict[str, Any]]:
     """Validate the whole request (one-line errors, exit 2) before any simulation; the problem to fit."""
-    out = request.out
-    if out.exists() and not out.is_dir():
-        raise PathError(out, "exists and is not a folder")
+    check_out_dir(request.out, outputs=OUTPUT_FILES)
     if request.seeds < MIN_SEEDS:
         raise CalibrationError(f"--seeds {request.seeds}: at least {MIN_SEEDS} (the seed scatter weighs the fit)")
     if not (math.isfinite(request.duration) and request.duration >= 1.0 / RESOLUTION_HZ):
@@ -119,10 +119,16 @@ def prepare(request: CalibrationRequest) -> tuple[Problem, TwinConfig, dict[str,
                                "segment of the band PSDs)")
     if request.starts < 1 or request.max_steps < 1:
         raise CalibrationError("--starts and --max-steps must be at least 1")
+    planned = request.starts * (request.max_steps + 1) * request.seeds
+    if planned > MAX_RUNS:  # counted per step (a step's Jacobian adds one run per parameter and seed on top)
+        raise CalibrationError(f"--starts {request.starts} x --max-steps {request.max_steps} x --seeds "
+                               f"{request.seeds}: {planned} runs at least, more than the {MAX_RUNS} of one sweep")
     mapping = dict(request.mapping)
     if len(mapping) != len(request.mapping):
         raise CalibrationError("--map: a twin channel is mapped twice")
     config = load_config(request.condition, [STEP_DEFAULT, *request.overrides])
+    check_run_size(config, request.duration, processes=None if request.scheduler else
+                   (request.workers or default_workers()))
     parameters = fit_parameters(config, request.fits)
     targets = load_targets(config, request.reference, mapping, request.duration)
     entries = entries_of(targets)

@@ -4,9 +4,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, positive_int
+from roadheader_twin.commands.common import (
+    add_config_options,
+    nonempty,
+    out_path,
+    positive_float,
+    positive_int,
+    scheduler_address,
+)
 from roadheader_twin.commands.compare import channel_map
 
 DEFAULT_SEEDS = 4
@@ -17,7 +23,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     from roadheader_twin.calibrate.session import CalibrationRequest, calibrate
 
     request = CalibrationRequest(
-        condition=args.condition, reference=args.reference, out=Path(args.out), overrides=tuple(args.overrides),
+        condition=args.condition, reference=args.reference, out=args.out, overrides=tuple(args.overrides),
         mapping=tuple(args.map), fits=tuple(args.fit), seeds=args.seeds, duration=args.duration,
         workers=args.workers, scheduler=args.scheduler, starts=args.starts, max_steps=args.max_steps,
     )
@@ -41,8 +47,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the calibrate subcommand."""
     cal = sub.add_parser("calibrate", help="fit the twin's parameters to the paper or a measurement (Dask)")
     add_config_options(cal)
-    cal.add_argument("--reference", required=True, help="paper (Tables 2-3 of the fp6 wall test) or a measurement "
-                     "file compare reads (.uff .unv .58 .mat .csv)")
+    cal.add_argument("--reference", type=nonempty, required=True, help="paper (Tables 2-3 of the fp6 wall test) "
+                     "or a measurement file compare reads (.uff .unv .58 .mat .csv)")
     cal.add_argument("--map", type=channel_map, action="append", default=[], metavar="TWIN=MEASURED",
                      help="pair a twin channel with a measured channel or spectrum by name (repeatable); with "
                      "--reference paper: TWIN=cutting_head.x|cutting_head.y|cutting_head.z|cutting_arm.y")
@@ -54,9 +60,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     cal.add_argument("--duration", type=positive_float, default=20.0, help="analysed time per run in s (default 20)")
     engine = cal.add_mutually_exclusive_group()
     engine.add_argument("--workers", type=positive_int, help="local worker processes (default: the machine's cores)")
-    engine.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask scheduler")
+    engine.add_argument("--scheduler", type=scheduler_address, metavar="tcp://HOST:PORT",
+                        help="run on an existing Dask scheduler")
     cal.add_argument("--starts", type=positive_int, default=1,
                      help="local fits from this many start points (1 = the configured values; more: Sobol' points)")
     cal.add_argument("--max-steps", type=positive_int, default=30, help="objective evaluations per local fit")
-    cal.add_argument("--out", required=True, help="output folder: calibrated.yaml, calibration.json, report.html")
+    cal.add_argument("--out", type=out_path, required=True,
+                     help="output folder: calibrated.yaml, calibration.json, report.html")
     cal.set_defaults(handler=cmd_calibrate)

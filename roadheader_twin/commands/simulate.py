@@ -31,6 +31,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     total = config.integrator.warmup + args.duration
     with Progress("simulate", total, enabled=total >= 2.0) as progress:
         result = run(config, args.seed, args.duration, random=not args.no_random, progress=progress.update)
+        progress.close(failed=result.diverged is not None)  # a diverged run: its error is the one line left
     data = write_simulation(result, out, bag=not args.no_bag)
     if result.diverged is not None:
         raise result.diverged

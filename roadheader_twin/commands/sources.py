@@ -35,7 +35,7 @@ from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.blocks import SensorBlock, StateBlock
 from roadheader_twin.channels import Channel
 from roadheader_twin.channels import sensor_channels as configured_channels
-from roadheader_twin.commands.common import MIN_ANALYSED_SAMPLES, probe
+from roadheader_twin.checks import MIN_ANALYSED_SAMPLES, probe
 from roadheader_twin.config import TwinConfig, config_from_file, config_from_text, load_config
 from roadheader_twin.errors import BagError, ConfigError, DataFormatError
 from roadheader_twin.io.bag.metadata import CONFIG_KEY, METADATA_FILE, read_metadata

@@ -4,27 +4,42 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, positive_int
+from roadheader_twin.commands.common import (
+    add_config_options,
+    check_out_dir,
+    check_run_size,
+    out_path,
+    positive_float,
+    positive_int,
+    scheduler_address,
+)
 
 DEFAULT_SEEDS = "1-10"
+SWEEP_FILES = ("runs.parquet", "runs.csv", "summary.json", "report.html")  # what a sweep writes into --out
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Validate the whole design, then run what DIR does not hold yet and write the results."""
-    from roadheader_twin.errors import PathError
-    from roadheader_twin.sweep.design import SweepSettings, build_design, build_table, config_digest, parse_seeds
-    from roadheader_twin.sweep.engine import SweepEngine
+    from roadheader_twin.config import load_config
+    from roadheader_twin.sweep.design import (
+        STEP_DEFAULT,
+        SweepSettings,
+        build_design,
+        build_table,
+        config_digest,
+        parse_seeds,
+    )
+    from roadheader_twin.sweep.engine import SweepEngine, default_workers
     from roadheader_twin.sweep.runner import TIMESERIES, run_sweep
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise PathError(out, "exists and is not a folder")
+    out = check_out_dir(args.out, outputs=SWEEP_FILES)
     seeds = parse_seeds(args.seeds)
     design = build_design(
         args.condition, args.overrides, args.grid, args.sample, args.samples, args.design, args.sensitivity
     )
+    workers = None if args.scheduler else (args.workers or default_workers())
+    check_run_size(load_config(args.condition, [STEP_DEFAULT, *args.overrides]), args.duration, processes=workers)
     settings = SweepSettings(
         condition=args.condition,
         overrides=tuple(args.overrides),
@@ -85,9 +100,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     sweep.add_argument("--no-random", action="store_true", help="drive with the mean pick loads")
     engine = sweep.add_mutually_exclusive_group()
     engine.add_argument("--workers", type=positive_int, help="local worker processes (default: the machine's cores)")
-    engine.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask scheduler")
+    engine.add_argument("--scheduler", type=scheduler_address, metavar="tcp://HOST:PORT",
+                        help="run on an existing Dask scheduler")
     sweep.add_argument("--keep-timeseries", action="store_true", help="also write DIR/timeseries/RUN_KEY/*.npz")
     sweep.add_argument("--target-sem", type=positive_float, default=0.01,
                        help="relative standard error for the runs-needed estimate (default 0.01 = 1 %%)")
-    sweep.add_argument("--out", required=True, help="output folder (a re-run resumes it)")
+    sweep.add_argument("--out", type=out_path, required=True, help="output folder (a re-run resumes it)")
     sweep.set_defaults(handler=cmd_sweep)

@@ -45,6 +45,7 @@ from roadheader_twin.errors import ConfigError
 STEP_DEFAULT = "integrator.step_control=period_error"  # sweeps use the accuracy-controlled step unless --set
 SAMPLE_SEED = 20220083  # generator seed of --sample designs (Actuators 2022, 11, 83): fixed for reproducibility
 SEED_MAX = 2**31 - 1
+MAX_RUNS = 100_000  # runs of one table: ~25 MB of run specs in the driver, weeks of computing at 20 s per run
 DESIGNS = ("sobol", "lhs")
 KEY_VERSION = "sweep-run-v1"  # bump when what a row means changes, so old rows are not reused
 
@@ -156,6 +157,8 @@ def parse_seeds(text: str) -> tuple[int, ...]:
             raise DesignError(f"--seeds {text!r}: range {part.strip()} runs backwards")
         if last > SEED_MAX:
             raise DesignError(f"--seeds {text!r}: seeds must lie in [0, {SEED_MAX}]")
+        if len(seeds) + last - first + 1 > MAX_RUNS:
+            raise DesignError(f"--seeds {text!r}: more than {MAX_RUNS} seeds, the most one sweep runs")
         seeds.extend(range(first, last + 1))
     return tuple(dict.fromkeys(seeds))
 
@@ -297,6 +300,7 @@ def build_design(
         assert samples is not None
         if samples < 2 or samples & (samples - 1):
             raise DesignError(f"--samples {samples}: --sensitivity needs a power of 2 >= 2 (Saltelli design)")
+    _check_points(grid_axes, ranges, samples, sensitivity)
     sampled_points: list[tuple[tuple[str, Any], ...]] = [()]
     name = "none"
     if ranges:
@@ -324,6 +328,16 @@ def build_design(
         samples=samples or 0,
         sensitivity=sensitivity,
     )
+
+
+def _check_points(grid_axes: Sequence[tuple[str, tuple[Any, ...]]], ranges: Sequence[SampledRange],
+                  samples: int | None, sensitivity: bool) -> None:
+    """The design has at most MAX_RUNS points, counted before any is made (Saltelli: N * (D + 2))."""
+    sampled = (samples or 1) * (len(ranges) + 2 if sensitivity else 1) if ranges else 1
+    count = math.prod(len(values) for _, values in grid_axes) * sampled
+    if count > MAX_RUNS:
+        raise DesignError(f"--grid/--sample/--samples: {count} design points, more than the {MAX_RUNS} runs one "
+                          "sweep holds")
 
 
 def config_digest(condition: str) -> str:
@@ -359,6 +373,9 @@ def build_table(settings: SweepSettings, design: Design, seeds: Sequence[int]) -
     """Every (point, seed) in point-major order with its run id and key."""
     if not seeds:
         raise DesignError("--seeds: no seed given")
+    if len(design.points) * len(seeds) > MAX_RUNS:
+        raise DesignError(f"{len(design.points)} design points x {len(seeds)} seeds = "
+                          f"{len(design.points) * len(seeds)} runs, more than the {MAX_RUNS} one sweep holds")
     runs = tuple(
         RunSpec(p * len(seeds) + s, p, seed, point, run_key(settings, point, seed))
         for p, point in enumerate(design.points)

@@ -95,7 +95,7 @@ class SweepEngine:
                     silence_logs=logging.ERROR,
                 )
                 self._client = Client(self._cluster, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: an address distributed cannot parse
             self.close()
             where = f"--scheduler {self.scheduler}" if self.scheduler else "local Dask cluster"
             raise EngineError(f"{where}: cannot start or connect ({' '.join(str(exc).split())})") from None

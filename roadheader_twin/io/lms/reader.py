@@ -8,9 +8,11 @@ Every defect raises `roadheader_twin.errors.DataFormatError` with a one-line "<f
 
 from __future__ import annotations
 
+import stat
 from pathlib import Path
 
 from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.checks import probe
 from roadheader_twin.io.lms.common import Measurement, fail
 from roadheader_twin.io.lms.csv_file import read_csv_channels, write_csv_channels
 from roadheader_twin.io.lms.testlab_mat import read_testlab_mat
@@ -34,8 +36,11 @@ UFF_SUFFIXES = (".uff", ".unv", ".58", ".bunv", ".ufb")
 def read_lms(path: Path | str) -> Measurement:
     """Read any supported measurement file by its extension; DataFormatError otherwise."""
     p = Path(path)
-    if not p.exists():
+    found = probe(p, "measurement file")  # a name too long or a symbolic-link loop: one line
+    if found is None:
         raise fail(p, "file not found")
+    if not stat.S_ISREG(found.st_mode):  # a FIFO or a device would block the read
+        raise fail(p, "not a regular file")
     suffix = p.suffix.lower()
     if suffix in UFF_SUFFIXES:
         return read_uff(p)
