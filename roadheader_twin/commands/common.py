@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 
@@ -24,7 +25,7 @@ from roadheader_twin.checks import (
 __all__ = [  # the checks live in roadheader_twin.checks; the commands take them from here with the argparse types
     "MIN_ANALYSED_SAMPLES", "SEED_MAX", "add_config_options", "bounded_int", "check_input_file", "check_out_dir",
     "check_out_file", "check_run_size", "condition_name", "in_path", "nonempty", "out_path", "positive_float",
-    "positive_int", "prepare_out_dir", "probe", "scheduler_address", "seed", "tcp_port",
+    "positive_int", "prepare_out_dir", "probe", "ros_name", "scheduler_address", "seed", "tcp_port",
 ]
 
 SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the nodes' seed) are int64
@@ -145,3 +146,21 @@ def scheduler_address(text: str) -> str:
             f"expected the address of a running Dask scheduler, {'|'.join(SCHEDULER_SCHEMES)}://HOST:PORT "
             f"(e.g. tcp://10.0.0.5:8786), got {text!r}")
     return text.strip()
+
+
+ROS_TOKEN = r"[A-Za-z_][A-Za-z0-9_]*"
+
+
+def ros_name(absolute: bool) -> Callable[[str], str]:
+    """argparse type of a ROS 2 namespace (`absolute`: /a/b, or / alone) or a topic name (a/b or /a/b): tokens of
+    letters, digits and _, not starting with a digit, joined by single slashes."""
+    pattern = re.compile(rf"/|(/{ROS_TOKEN})+" if absolute else rf"/?{ROS_TOKEN}(/{ROS_TOKEN})*")
+    example = "/roadheader" if absolute else "acceleration or /diagnostics"
+
+    def parse(text: str) -> str:
+        if not pattern.fullmatch(text):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a ROS 2 {'namespace' if absolute else 'topic name'} "
+                                             f"(e.g. {example}: letters, digits, _ and /)")
+        return text
+
+    return parse

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import signal
 import socket
 import sys
 from pathlib import Path
 
-from roadheader_twin.commands.common import positive_int, tcp_port
+from roadheader_twin.commands.common import bounded_int, ros_name, tcp_port
 from roadheader_twin.errors import TwinError
+
+MAX_BACKLOG = 10_000  # messages per client: a RotorState is ~0.3 MB, so a full queue of them stays under ~3 GB
 
 
 class PortInUseError(TwinError):
@@ -17,15 +20,16 @@ class PortInUseError(TwinError):
 
 
 def check_port(host: str, port: int, what: str) -> None:
-    """Raise PortInUseError (one line) if `port` cannot be bound on `host`; 0 always works."""
-    if port == 0:
-        return
+    """Raise PortInUseError (one line) if `port` cannot be bound on `host` (0: any free port, which checks the
+    host: an address this machine does not have is refused here rather than by the servers)."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
         probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind((host, port))
         except OSError as error:
             option = "--port" if what == "ws" else "--http-port"
+            if isinstance(error, socket.gaierror) or error.errno == errno.EADDRNOTAVAIL:
+                raise PortInUseError(f"--host {host}: not an address of this machine ({error.strerror})") from None
             text = f"{what} port {port} on {host}: {error.strerror} (choose another with {option})"
             raise PortInUseError(text) from None
 
@@ -38,6 +42,8 @@ def cmd_dashboard(args: argparse.Namespace) -> int:
     """Serve until Ctrl-C or SIGTERM (exit 0); a port in use is one line and exit 2."""
     signal.signal(signal.SIGINT, signal.default_int_handler)  # even when started with SIGINT ignored (`cmd &`)
     signal.signal(signal.SIGTERM, _interrupt)
+    check_port(args.host, args.port, "ws")  # before the (slow) ROS imports: a bad --host or port at once
+    check_port(args.host, args.http_port, "http")
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -54,8 +60,6 @@ def cmd_dashboard(args: argparse.Namespace) -> int:
         rotor_state=args.rotor_state,
         backlog=args.backlog,
     )
-    check_port(args.host, args.port, "ws")
-    check_port(args.host, args.http_port, "http")
     if not UPLOT_JS.is_file():
         print(f"roadheader-twin dashboard: warning: {UPLOT_JS} missing (run tools/vendor_uplot.sh): "
               "the page will show no plots", file=sys.stderr)
@@ -98,14 +102,16 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--port", type=tcp_port, default=8765, help="WebSocket port (default 8765; 0: any free port)")
     p.add_argument("--http-port", type=tcp_port, default=8080, help="port of the page (default 8080; 0: any free port)")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1; 0.0.0.0: all)")
-    p.add_argument("--namespace", default="/roadheader", help="the twin's namespace (default /roadheader)")
+    p.add_argument("--namespace", type=ros_name(absolute=True), default="/roadheader",
+                   help="the twin's namespace (default /roadheader)")
     p.add_argument(
-        "--topics", nargs="+", metavar="TOPIC",
+        "--topics", nargs="+", metavar="TOPIC", type=ros_name(absolute=False),
         help="forward only these topics (relative names in the namespace), e.g. acceleration condition /diagnostics",
     )
     p.add_argument("--rotor-state", action="store_true", help="also forward RotorState (~2.8 MB/s)")
     p.add_argument(
-        "--backlog", type=positive_int, default=1024, help="messages queued per client before the oldest drop"
+        "--backlog", type=bounded_int(1, MAX_BACKLOG, "messages held per client"), default=1024,
+        help=f"messages queued per client before the oldest drop (at most {MAX_BACKLOG})",
     )
     p.add_argument("--ready-file", help=argparse.SUPPRESS)  # written once serving (bring-up, tests)
     p.set_defaults(handler=cmd_dashboard)

@@ -14,7 +14,17 @@ import argparse
 import math
 from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, tcp_port
+from roadheader_twin.commands.common import (
+    add_config_options,
+    bounded_int,
+    check_out_dir,
+    out_path,
+    positive_float,
+    seed,
+    tcp_port,
+)
+
+DOMAIN_ID_MAX = 232  # the largest ROS_DOMAIN_ID the DDS port mapping allows
 
 
 def duration_or_unbounded(text: str) -> float:
@@ -37,6 +47,10 @@ def cmd_up(args: argparse.Namespace) -> int:
         check_port("127.0.0.1", args.dashboard_port, "ws")
         check_port("127.0.0.1", args.http_port, "http")
 
+    if args.record:  # before any node starts: an unusable place must not cost the run
+        check_out_dir(args.record, "--record")
+    if args.log_dir:
+        check_out_dir(args.log_dir, "--log-dir")
     options = BringupOptions(
         condition=args.condition,
         duration=args.duration,
@@ -71,17 +85,20 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         default=20.0,
         help="analysed sim time in s (default 20); inf: run paced until Ctrl-C (exit 130)",
     )
-    up.add_argument("--seed", type=int, default=1, help="random seed (A-N5, default 1)")
+    up.add_argument("--seed", type=seed, default=1, help="random seed >= 0 (A-N5, default 1)")
     up.add_argument(
         "--mode",
         choices=("paced", "fast"),
         default="paced",
         help="paced: sim time at 1.0x wall clock; fast: lock-step, as fast as possible (default paced)",
     )
-    up.add_argument("--record", metavar="DIR", help="also record every twin topic into DIR/bag (logs in DIR/logs)")
-    up.add_argument("--log-dir", metavar="DIR", help="node logs and summaries (default DIR/logs or a temp dir)")
+    up.add_argument("--record", type=out_path, metavar="DIR",
+                    help="also record every twin topic into DIR/bag (logs in DIR/logs)")
+    up.add_argument("--log-dir", type=out_path, metavar="DIR",
+                    help="node logs and summaries (default DIR/logs or a temp dir)")
     up.add_argument(
-        "--domain-id", type=int, help="ROS_DOMAIN_ID of the nodes (default: inherited, else 1 + pid %% 101)"
+        "--domain-id", type=bounded_int(0, DOMAIN_ID_MAX, "the DDS port mapping"),
+        help="ROS_DOMAIN_ID of the nodes (default: inherited, else 1 + pid %% 101)",
     )
     up.add_argument("--no-random", action="store_true", help="drive with the mean pick loads")
     up.add_argument(
