@@ -62,10 +62,12 @@ class SimulationResult:
 STATE_COPIES = 3  # a run's states live as blocks, as their concatenation (SimulationResult.state) and in np.savez
 FACTOR_BYTES = 16  # per pick and load sample: the z and y factors (float32) and their float64 intermediates
 LOAD_SAMPLE_BYTES = 64  # per load sample: Ra, Rb, Rc, M, engaged and the two factor columns of the LoadBlocks
+RUN_BASE_BYTES = 50e6  # what any run holds besides its records (traced: ~19 MB for fp6)
 
 
 def run_memory_bytes(config: TwinConfig, duration: float) -> float:
-    """Peak bytes a finite run of warm-up + `duration` s holds (an upper estimate, ~11 MB per s of fp6): rotor
+    """Peak bytes a finite run of warm-up + `duration` s holds (an upper estimate: 50 MB + ~11 MB per s of fp6,
+    where a traced run holds ~19 MB + ~4 MB per s and the process ~9 MB more per s while it writes): rotor
     states at the output rate (A-N7), pick-load factors at load.dt (A-N4) and the sensor samples."""
     total = config.integrator.warmup + duration
     n_dof = dof_set(config.shell.enabled).n
@@ -73,7 +75,8 @@ def run_memory_bytes(config: TwinConfig, duration: float) -> float:
     picks = config.head.lines * config.head.helices
     load_bytes = picks * FACTOR_BYTES + LOAD_SAMPLE_BYTES
     sensor_bytes = config.sensor.sample_rate * len(sensor_channels(config)) * 8 * 2
-    return total * (state_bytes / output_period(config) + load_bytes / config.load.dt + sensor_bytes)
+    per_s = state_bytes / output_period(config) + load_bytes / config.load.dt + sensor_bytes
+    return RUN_BASE_BYTES + total * per_s
 
 
 def run(

@@ -6,6 +6,8 @@ from roadheader_twin.config.schema import POINTS_SECTION, BearingConfig, LoadCon
 from roadheader_twin.errors import ConfigError
 
 MIN_DT = 1e-9  # s, the smallest integrator.dt (A-N1) a run accepts
+MIN_CUTOFF_HZ = 1.0  # Hz, the lowest anti-alias corner of the virtual accelerometer
+MIN_IMPACT_RATE_HZ = 1e-6  # Hz, the lowest non-zero impact rate (a smaller one overflows the thinning, S-I5)
 
 
 def output_period(config: TwinConfig) -> float:
@@ -52,6 +54,9 @@ def check_consistency(config: TwinConfig) -> None:
 def _check_impacts(load: LoadConfig) -> None:
     """An impact pulse must span at least two load samples, or the load grid cannot carry it (S-I4)."""
     impacts = load.impacts
+    if impacts.enabled and 0.0 < impacts.rate_hz < MIN_IMPACT_RATE_HZ:
+        raise ConfigError(f"load.impacts.rate_hz = {impacts.rate_hz:g} Hz: 0 (none) or at least "
+                          f"{MIN_IMPACT_RATE_HZ:g} Hz (one impact in ~12 days of cutting, S-I5)")
     if impacts.enabled and impacts.duration_s < 2.0 * load.dt:
         raise ConfigError(
             f"load.impacts.duration_s = {impacts.duration_s:g} s must be at least 2 * load.dt = {2.0 * load.dt:g} s "
@@ -84,6 +89,9 @@ def _check_sensor(sensor: SensorConfig, period: float) -> None:
             f"sensor.sample_rate = {sensor.sample_rate:g} Hz exceeds the rotor output rate ({where})"
         )
     cutoff = sensor.cutoff_ratio * sensor.sample_rate
+    if cutoff < MIN_CUTOFF_HZ:  # the 8th-order Butterworth design turns singular for corners near 0
+        raise ConfigError(f"sensor.cutoff_ratio * sensor.sample_rate = {cutoff:g} Hz: the anti-alias corner must be "
+                          f"at least {MIN_CUTOFF_HZ:g} Hz")
     if cutoff >= rate / 2.0:
         raise ConfigError(
             f"sensor.cutoff_ratio * sensor.sample_rate = {cutoff:g} Hz must lie below the Nyquist frequency "
