@@ -69,7 +69,7 @@ def test_unusable_output_folders(tmp_path: Path, place: Place, text: str) -> Non
 
 def test_a_folder_where_the_command_writes_a_file(tmp_path: Path) -> None:
     (tmp_path / "run" / "timeseries.npz").mkdir(parents=True)
-    with pytest.raises(PathError, match="a folder where the command writes its file timeseries.npz"):
+    with pytest.raises(PathError, match=r"a folder where the command writes its file timeseries\.npz"):
         check_out_dir(tmp_path / "run", "--out", outputs=("summary.json", "timeseries.npz"))
     assert check_out_dir(tmp_path / "run", "--out", outputs=("summary.json",)) == tmp_path / "run"
 

@@ -14,6 +14,7 @@ from pathlib import Path
 from roadheader_twin.channels import Channel
 from roadheader_twin.commands.common import (
     check_input_file,
+    check_out_dir,
     check_out_file,
     in_path,
     nonempty,
@@ -63,9 +64,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from roadheader_twin.commands.sources import load_twin_channels
 
     check_reference(args.reference, args.map)
-    out = prepare_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))
+    check_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))  # before reading: created once the run is read
     run = load_twin_channels(args.src)
     mapping = check_map(args.map, run.channels)
+    out = prepare_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))
     result = run_compare(run.channels, run.states or None, args.reference, run.condition, mapping=mapping or None)
     write_report(result, out)
     first, condition = run.channels[0], run.condition
