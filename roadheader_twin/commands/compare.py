@@ -64,11 +64,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from roadheader_twin.commands.sources import load_twin_channels
 
     check_reference(args.reference, args.map)
-    check_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))  # before reading: created once the run is read
+    check_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))  # before reading; created once the data holds
     run = load_twin_channels(args.src)
     mapping = check_map(args.map, run.channels)
-    out = prepare_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))
     result = run_compare(run.channels, run.states or None, args.reference, run.condition, mapping=mapping or None)
+    out = prepare_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))
     write_report(result, out)
     first, condition = run.channels[0], run.condition
     print(
