@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import io
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,3 +77,45 @@ def test_calibration_progress_tracks_the_best_and_writes_at_most_a_line_per_inte
     assert len(lines) == 1
     assert lines[0].startswith("calibrate: 2 evaluations (6 runs), best objective 4, 1 failed, ")
     assert (progress.evaluations, progress.failed, progress.best) == (4, 1, 2.25)
+
+
+class _Terminal(io.StringIO):
+    """stderr as a terminal: tqdm draws its bar with carriage returns."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+def _screen(text: str) -> list[str]:
+    """The lines a terminal shows: each line's text after its last carriage return, blank ones dropped."""
+    return [shown for line in text.split("\n") if (shown := line.rsplit("\r", 1)[-1].strip())]
+
+
+def test_a_run_that_diverges_at_its_first_step_leaves_one_line_on_a_terminal(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The progress bar of a failing run is erased: the error is the only line on the screen (issue 15 §2)."""
+    from roadheader_twin.cli import main
+
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    code = main(["simulate", "--duration", "2", "--no-bag", "--set", "integrator.max_displacement=1e-12",
+                 "--out", str(tmp_path / "run")])
+    assert code == 3
+    assert "\r" in terminal.getvalue()  # the bar was drawn
+    (line,) = _screen(terminal.getvalue())
+    assert line.startswith("roadheader-twin: error: simulation diverged at t = 0.000025 s")
+
+
+def test_a_finished_bar_stays_and_a_failed_one_is_erased(monkeypatch: pytest.MonkeyPatch) -> None:
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    with Progress("simulate", 2.0) as progress:
+        progress.update(2.0, 2.0)
+    assert _screen(terminal.getvalue())[-1].startswith("simulate: 100%")
+    terminal.truncate(0)
+    terminal.seek(0)
+    with pytest.raises(RuntimeError), Progress("simulate", 2.0) as progress:
+        progress.update(1.0, 2.0)
+        raise RuntimeError("stop")
+    assert _screen(terminal.getvalue()) == []
