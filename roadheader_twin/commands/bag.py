@@ -11,10 +11,17 @@ from __future__ import annotations
 
 import argparse
 import os
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-from roadheader_twin.commands.common import positive_float
+from roadheader_twin.commands.common import (
+    check_out_dir,
+    domain_id,
+    in_path,
+    out_path,
+    positive_float,
+    probe,
+    regex,
+)
 
 if TYPE_CHECKING:  # the bag modules load rosbags: imported by the handlers, not for the parser (`up`, --help)
     from roadheader_twin.io.bag.reader import BagInfo, TopicInfo
@@ -38,9 +45,10 @@ def cmd_record(args: argparse.Namespace) -> int:
     """Record twin topics from the graph into the new bag directory --out until Ctrl-C or --duration."""
     from roadheader_twin.ros.recorder import RecorderOptions, spin_recorder
 
+    check_out_dir(args.out)  # below a file, a loop, a name too long: before the node starts
     _set_domain(args.domain_id)
     options = RecorderOptions(
-        out_dir=args.out,
+        out_dir=str(args.out),
         topics=tuple(args.topics or ()),
         regex=args.regex or "",
         split_size_mb=args.split_size,
@@ -58,10 +66,11 @@ def cmd_play(args: argparse.Namespace) -> int:
     from roadheader_twin.io.bag.reader import bag_info
     from roadheader_twin.ros.player import PlayOptions, run_player
 
-    bag_info(Path(args.bag))  # a bad bag fails here, before any DDS traffic
+    probe(args.bag, "BAG")
+    bag_info(args.bag)  # a bad bag fails here, before any DDS traffic
     _set_domain(args.domain_id)
     options = PlayOptions(
-        bag=args.bag,
+        bag=str(args.bag),
         rate=args.rate,
         loop=args.loop,
         start_offset=args.start_offset,
@@ -110,7 +119,8 @@ def cmd_info(args: argparse.Namespace) -> int:
     from roadheader_twin.io.bag.metadata import find_bag_dir
     from roadheader_twin.io.bag.reader import bag_info
 
-    print(format_info(bag_info(find_bag_dir(Path(args.bag)))))
+    probe(args.bag, "BAG")
+    print(format_info(bag_info(find_bag_dir(args.bag))))
     return 0
 
 
@@ -143,7 +153,10 @@ def cmd_repair(args: argparse.Namespace) -> int:
     """Recover a bag whose recorder was killed or whose files were damaged, never losing a readable message."""
     from roadheader_twin.io.bag.repair import repair_bag
 
-    report = repair_bag(Path(args.dir), out_dir=args.out, backup=not args.no_backup)
+    probe(args.dir, "DIR")
+    if args.out is not None:
+        check_out_dir(args.out)
+    report = repair_bag(args.dir, out_dir=args.out, backup=not args.no_backup)
     print(format_repair(report))
     return 0
 
@@ -153,8 +166,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     record = sub.add_parser("record", help="record twin topics into a rosbag2 MCAP bag (runs the recorder node)")
     which = record.add_mutually_exclusive_group()
     which.add_argument("--topics", nargs="+", metavar="TOPIC", help="topics to record (default: every twin topic)")
-    which.add_argument("--regex", help="record every topic whose name matches this regular expression")
-    record.add_argument("--out", required=True, help="bag directory to create (must not exist)")
+    which.add_argument("--regex", type=regex, help="record every topic whose name matches this regular expression")
+    record.add_argument("--out", type=out_path, required=True, help="bag directory to create (must not exist)")
     record.add_argument("--split-size", type=int, default=0, metavar="MB", help="new file every MB (10^6 bytes)")
     record.add_argument("--split-duration", type=non_negative_float, default=0.0, metavar="S",
                         help="new file every S seconds of log time")
@@ -162,11 +175,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     record.add_argument("--config", metavar="YAML", help="resolved twin config to store in the bag's custom_data")
     record.add_argument("--log-time", choices=("stamp", "receive"), default="stamp",
                         help="log time: message sim-time stamp (default) or wall-clock receive time")
-    record.add_argument("--domain-id", type=int, help="ROS domain (default: $ROS_DOMAIN_ID)")
+    record.add_argument("--domain-id", type=domain_id, help="ROS domain (default: $ROS_DOMAIN_ID)")
     record.set_defaults(handler=cmd_record)
 
     play = sub.add_parser("play", help="replay a bag onto its topics with the recorded timing and QoS")
-    play.add_argument("bag", help="bag directory")
+    play.add_argument("bag", type=in_path, help="bag directory")
     play.add_argument("--rate", type=non_negative_float, default=1.0, help="speed factor (0 = unpaced; default 1)")
     play.add_argument("--loop", action="store_true", help="play again and again until Ctrl-C")
     play.add_argument("--start-offset", type=non_negative_float, default=0.0, metavar="S",
@@ -175,21 +188,22 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     play.add_argument("--no-clock", action="store_true", help="do not publish /clock (replay a recorded one)")
     play.add_argument("--wait-for-subscribers", type=non_negative_float, default=0.0, metavar="S",
                       help="wait up to S s for a subscriber on every topic before playing")
-    play.add_argument("--domain-id", type=int, help="ROS domain (default: $ROS_DOMAIN_ID)")
+    play.add_argument("--domain-id", type=domain_id, help="ROS domain (default: $ROS_DOMAIN_ID)")
     play.set_defaults(handler=cmd_play)
 
     bag = sub.add_parser("bag", help="inspect or repair a bag")
     bag_sub = bag.add_subparsers(dest="bag_command", required=True)
     info = bag_sub.add_parser("info", help="topics, types, counts, duration, size")
-    info.add_argument("bag", help="bag directory, or a run folder holding bag/")
+    info.add_argument("bag", type=in_path, help="bag directory, or a run folder holding bag/")
     info.set_defaults(handler=cmd_info)
     repair = bag_sub.add_parser(
         "repair",
         help="recover a bag whose recorder was killed or whose files are damaged (exit 4: could not)",
     )
-    repair.add_argument("dir", help="bag directory, or a run folder holding bag/ (up --record DIR)")
+    repair.add_argument("dir", type=in_path, help="bag directory, or a run folder holding bag/ (up --record DIR)")
     where = repair.add_mutually_exclusive_group()
-    where.add_argument("--out", metavar="DIR", help="write the repaired bag to this new directory instead")
+    where.add_argument("--out", type=out_path, metavar="DIR",
+                       help="write the repaired bag to this new directory instead")
     where.add_argument("--no-backup", action="store_true",
                        help="do not keep replaced files as <name>.orig (default: keep them)")
     repair.set_defaults(handler=cmd_repair)

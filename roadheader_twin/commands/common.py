@@ -23,9 +23,10 @@ from roadheader_twin.checks import (
 )
 
 __all__ = [  # the checks live in roadheader_twin.checks; the commands take them from here with the argparse types
-    "MIN_ANALYSED_SAMPLES", "SEED_MAX", "add_config_options", "bounded_int", "check_input_file", "check_out_dir",
-    "check_out_file", "check_run_size", "condition_name", "in_path", "nonempty", "out_path", "positive_float",
-    "positive_int", "prepare_out_dir", "probe", "ros_name", "scheduler_address", "seed", "tcp_port",
+    "DOMAIN_ID_MAX", "MIN_ANALYSED_SAMPLES", "SEED_MAX", "add_config_options", "bounded_int", "check_input_file",
+    "check_out_dir", "check_out_file", "check_run_size", "condition_name", "domain_id", "in_path", "nonempty",
+    "out_path", "positive_float", "positive_int", "prepare_out_dir", "probe", "regex", "ros_name",
+    "scheduler_address", "seed", "tcp_port",
 ]
 
 SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the nodes' seed) are int64
@@ -164,3 +165,20 @@ def ros_name(absolute: bool) -> Callable[[str], str]:
         return text
 
     return parse
+
+
+DOMAIN_ID_MAX = 232  # the largest ROS_DOMAIN_ID the DDS port mapping allows
+
+
+def domain_id(text: str) -> int:
+    """argparse type of --domain-id: a ROS_DOMAIN_ID, 0 to DOMAIN_ID_MAX."""
+    return bounded_int(0, DOMAIN_ID_MAX, "the DDS port mapping")(text)
+
+
+def regex(text: str) -> str:
+    """argparse type: a Python regular expression that compiles."""
+    try:
+        re.compile(text)
+    except re.error as error:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a regular expression ({error})") from None
+    return text

@@ -16,15 +16,13 @@ from pathlib import Path
 
 from roadheader_twin.commands.common import (
     add_config_options,
-    bounded_int,
     check_out_dir,
+    domain_id,
     out_path,
     positive_float,
     seed,
     tcp_port,
 )
-
-DOMAIN_ID_MAX = 232  # the largest ROS_DOMAIN_ID the DDS port mapping allows
 
 
 def duration_or_unbounded(text: str) -> float:
@@ -97,7 +95,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     up.add_argument("--log-dir", type=out_path, metavar="DIR",
                     help="node logs and summaries (default DIR/logs or a temp dir)")
     up.add_argument(
-        "--domain-id", type=bounded_int(0, DOMAIN_ID_MAX, "the DDS port mapping"),
+        "--domain-id", type=domain_id,
         help="ROS_DOMAIN_ID of the nodes (default: inherited, else 1 + pid %% 101)",
     )
     up.add_argument("--no-random", action="store_true", help="drive with the mean pick loads")

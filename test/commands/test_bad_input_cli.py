@@ -99,6 +99,18 @@ CASES: list[tuple[str, str, str]] = [
     ("up --record ''", "argument --record: must not be empty", ""),
     ("up --record {file}/x", "--record: {file} is not a folder", ""),
     ("up --log-dir {loop}", "--log-dir: a loop of symbolic links", ""),
+    # bag, record, play
+    ("bag info ''", "argument bag: must not be empty", ""),
+    ("bag info {loop}", "BAG: a loop of symbolic links", ""),
+    ("bag info {tmp}/{long}", "BAG: name too long for the file system", ""),
+    ("bag repair {loop}", "DIR: a loop of symbolic links", ""),
+    ("bag repair {tmp} --out {file}/x", "--out: {file} is not a folder", ""),
+    ("play {loop}", "BAG: a loop of symbolic links", ""),
+    ("play {tmp} --domain-id 233", "argument --domain-id: must lie in [0, 232]", ""),
+    ("record --out ''", "argument --out: must not be empty", ""),
+    ("record --out {file}/x", "--out: {file} is not a folder", ""),
+    ("record --out {loop}", "--out: a loop of symbolic links", ""),
+    ("record --regex ( --out {tmp}/rec", "argument --regex: '(' is not a regular expression (missing )", ""),
 ]
 
 
