@@ -72,11 +72,16 @@ def run_memory_bytes(config: TwinConfig, duration: float) -> float:
     total = config.integrator.warmup + duration
     n_dof = dof_set(config.shell.enabled).n
     state_bytes = (3 * n_dof + 9) * 8 * STATE_COPIES  # q, qd, qdd, 4 bearing forces, 4 head loads, iterations
-    picks = config.head.lines * config.head.helices
-    load_bytes = picks * FACTOR_BYTES + LOAD_SAMPLE_BYTES
     sensor_bytes = config.sensor.sample_rate * len(sensor_channels(config)) * 8 * 2
-    per_s = state_bytes / output_period(config) + load_bytes / config.load.dt + sensor_bytes
-    return RUN_BASE_BYTES + total * per_s
+    per_s = state_bytes / output_period(config) + LOAD_SAMPLE_BYTES / config.load.dt + sensor_bytes
+    return RUN_BASE_BYTES + total * per_s + factor_bytes(config, duration)
+
+
+def factor_bytes(config: TwinConfig, duration: float) -> float:
+    """Bytes of the random pick-load factors a finite run of warm-up + `duration` s draws at once (A-N4, A-N5):
+    what the load generator holds, offline and in the load_generator node."""
+    total = config.integrator.warmup + duration
+    return total / config.load.dt * config.head.lines * config.head.helices * FACTOR_BYTES
 
 
 def run(

@@ -45,6 +45,14 @@ def cmd_up(args: argparse.Namespace) -> int:
         check_port("127.0.0.1", args.dashboard_port, "ws")
         check_port("127.0.0.1", args.http_port, "http")
 
+    if math.isfinite(args.duration):  # a finite run's pick loads are drawn at once by the load generator
+        from roadheader_twin.checks import check_memory
+        from roadheader_twin.config import load_config
+        from roadheader_twin.simulate import factor_bytes
+
+        check_memory(factor_bytes(load_config(args.condition, args.overrides), args.duration),
+                     f"--duration {args.duration:g}", "the load generator draws a finite run's pick loads at "
+                     "once; --duration inf (paced) streams them")
     if args.record:  # before any node starts: an unusable place must not cost the run
         check_out_dir(args.record, "--record")
     if args.log_dir:

@@ -95,6 +95,8 @@ CASES: list[tuple[str, str, str]] = [
     ("dashboard --backlog 1000000000000", "argument --backlog: must lie in [1, 10000]", ""),
     ("dashboard --port 0 --http-port 0 --host 300.1.1.1", "--host 300.1.1.1: not an address of this machine", ""),
     ("up --seed -1", "argument --seed: must lie in [0, ", ""),
+    ("up --mode fast --duration 1e308", "--duration 1e+308 would need more than any machine has of memory",
+     "--duration inf (paced) streams them"),
     ("up --domain-id 1000", "argument --domain-id: must lie in [0, 232]", ""),
     ("up --record ''", "argument --record: must not be empty", ""),
     ("up --record {file}/x", "--record: {file} is not a folder", ""),
