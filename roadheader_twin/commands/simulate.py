@@ -7,6 +7,7 @@ import json
 
 from roadheader_twin.commands.common import (
     add_config_options,
+    check_out_dir,
     check_run_size,
     out_path,
     positive_float,
@@ -24,8 +25,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from roadheader_twin.simulate import run
 
     config = load_config(args.condition, args.overrides)
+    check_out_dir(args.out, outputs=OUTPUT_FILES)  # before the run: an unusable --out must not cost it
     check_run_size(config, args.duration)
-    out = prepare_out_dir(args.out, outputs=OUTPUT_FILES)  # before the run: an unusable --out must not cost it
+    out = prepare_out_dir(args.out, outputs=OUTPUT_FILES)
     if not args.no_bag and (out / BAG).exists():  # the bag writer never overwrites a bag
         raise PathError(out / BAG, "exists already (an earlier run?): choose another --out, remove it or --no-bag")
     total = config.integrator.warmup + args.duration
