@@ -19,6 +19,7 @@ from roadheader_twin.config.validate import VALUE_REPR
 from roadheader_twin.errors import ConfigError
 
 NAME_PART = re.compile(r"[A-Za-z][A-Za-z0-9_]*")  # a point's and an axis's name: a ROS field and topic name part
+MAX_POINTS = 64  # channels: the 10 shipped ones and room for a measurement campaign's own
 MAX_NAME = 64  # characters of <point>.<axis>: channel names travel in every message, file and plot label
 
 
@@ -44,6 +45,9 @@ def sensor_points_from(merged: Mapping[str, tuple[Any, str]]) -> tuple[SensorPoi
                               f"{POINTS_SECTION}.head.ax.xh: 1.0")
         _check_name(name, point, axis, source)
         fields.setdefault(name, {})[term] = (value, source)
+    if len(fields) > MAX_POINTS:
+        raise ConfigError(f"{POINTS_SECTION}: {len(fields)} points, at most {MAX_POINTS} (each is a channel of every "
+                          "message, record and plot)")
     return tuple(_sensor_point(name, terms) for name, terms in fields.items())
 
 
