@@ -1,17 +1,33 @@
-"""Options and checks shared by several subcommands: configuration, numbers, output paths.
+"""Options shared by several subcommands: configuration, argparse types (numbers, seeds, ports, paths,
+scheduler addresses), and the checks of roadheader_twin.checks (outputs, inputs, the size of a run).
 
-Outputs are checked before any work starts (`prepare_out_dir`, `check_out_file`), so an unusable --out never
-costs a run.
+Everything here runs before any work starts: an unusable argument never costs a run.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import os
+import re
+from collections.abc import Callable
 from pathlib import Path
 
-from roadheader_twin.errors import PathError
+from roadheader_twin.checks import (
+    MIN_ANALYSED_SAMPLES,
+    check_input_file,
+    check_out_dir,
+    check_out_file,
+    check_run_size,
+    prepare_out_dir,
+    probe,
+)
+
+__all__ = [  # the checks live in roadheader_twin.checks; the commands take them from here with the argparse types
+    "DOMAIN_ID_MAX", "MIN_ANALYSED_SAMPLES", "SEED_MAX", "add_config_options", "bounded_int", "check_input_file",
+    "check_out_dir", "check_out_file", "check_run_size", "condition_name", "domain_id", "in_path", "nonempty",
+    "out_path", "positive_float", "positive_int", "prepare_out_dir", "probe", "regex", "ros_name",
+    "scheduler_address", "seed", "tcp_port",
+]
 
 SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the nodes' seed) are int64
 
@@ -19,8 +35,8 @@ SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the node
 def add_config_options(parser: argparse.ArgumentParser) -> None:
     """--condition and --set: which configuration a command runs."""
     parser.add_argument(
-        "--condition", default="fp6",
-        help="fp6, fp10, fp6_paper (fp6 calibrated to the paper) or an overlay YAML file on config/xtr260.yaml "
+        "--condition", type=condition_name, default="fp6",
+        help="fp6, fp10, fp6_paper (fp6 calibrated to the paper), base or an overlay YAML file on config/xtr260.yaml "
         "(default fp6)",
     )
     parser.add_argument(
@@ -31,6 +47,13 @@ def add_config_options(parser: argparse.ArgumentParser) -> None:
         metavar="KEY=VALUE",
         help="override one configuration value, e.g. load.V_Z=0.4 (repeatable)",
     )
+
+
+def condition_name(text: str) -> str:
+    """argparse type of --condition: not empty (`base` names the base file alone)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty (fp6, fp10, base or a YAML file)")
+    return text
 
 
 def positive_float(text: str) -> float:
@@ -84,61 +107,79 @@ def out_path(text: str) -> Path:
     return Path(text)
 
 
-def _first_existing(path: Path) -> Path:
-    """`path` or its nearest existing ancestor."""
-    probe = path.absolute()
-    while not probe.exists() and probe != probe.parent:
-        probe = probe.parent
-    return probe
+def nonempty(text: str) -> str:
+    """argparse type: any text but an empty or blank one (an empty path would silently mean `.`)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty")
+    return text
 
 
-def _check_parent(path: Path, option: str) -> None:
-    """The folder that will hold `path` exists as a folder (or can be made) and is writable."""
-    ancestor = _first_existing(path.parent)
-    if not ancestor.is_dir():
-        raise PathError(path, f"{option}: {ancestor} is not a folder")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise PathError(path, f"{option}: {ancestor} is not writable")
+def in_path(text: str) -> Path:
+    """argparse type of an input path (SRC): non-empty."""
+    return Path(nonempty(text))
 
 
-def prepare_out_dir(path: Path, option: str = "--out") -> Path:
-    """Check an output folder before the work and create it: refuse a file, a path below a file, an
-    unwritable place."""
-    if path.exists() and not path.is_dir():
-        raise PathError(path, f"{option}: exists and is not a folder")
-    _check_parent(path, option)
-    if path.is_dir() and not os.access(path, os.W_OK | os.X_OK):
-        raise PathError(path, f"{option}: folder is not writable")
+def bounded_int(low: int, high: int, what: str = "") -> Callable[[str], int]:
+    """argparse type: a whole number in [low, high] (`what` says why the bound)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if not low <= value <= high:
+            why = f" ({what})" if what else ""
+            raise argparse.ArgumentTypeError(f"must lie in [{low}, {high}]{why}, got {text}")
+        return value
+
+    return parse
+
+
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
+
+
+def scheduler_address(text: str) -> str:
+    """argparse type of --scheduler: SCHEME://HOST:PORT of a running Dask scheduler (tcp, tls, ws, wss)."""
+    scheme, sep, rest = text.strip().partition("://")
+    host, colon, port = rest.rpartition(":")
+    if not sep or scheme not in SCHEDULER_SCHEMES or not colon or not host or not port.isdigit() \
+            or not 1 <= int(port) <= 65535 or any(c.isspace() or c in "/?#" for c in host):
+        raise argparse.ArgumentTypeError(
+            f"expected the address of a running Dask scheduler, {'|'.join(SCHEDULER_SCHEMES)}://HOST:PORT "
+            f"(e.g. tcp://10.0.0.5:8786), got {text!r}")
+    return text.strip()
+
+
+ROS_TOKEN = r"[A-Za-z_][A-Za-z0-9_]*"
+
+
+def ros_name(absolute: bool) -> Callable[[str], str]:
+    """argparse type of a ROS 2 namespace (`absolute`: /a/b, or / alone) or a topic name (a/b or /a/b): tokens of
+    letters, digits and _, not starting with a digit, joined by single slashes."""
+    pattern = re.compile(rf"/|(/{ROS_TOKEN})+" if absolute else rf"/?{ROS_TOKEN}(/{ROS_TOKEN})*")
+    example = "/roadheader" if absolute else "acceleration or /diagnostics"
+
+    def parse(text: str) -> str:
+        if not pattern.fullmatch(text):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a ROS 2 {'namespace' if absolute else 'topic name'} "
+                                             f"(e.g. {example}: letters, digits, _ and /)")
+        return text
+
+    return parse
+
+
+DOMAIN_ID_MAX = 232  # the largest ROS_DOMAIN_ID the DDS port mapping allows
+
+
+def domain_id(text: str) -> int:
+    """argparse type of --domain-id: a ROS_DOMAIN_ID, 0 to DOMAIN_ID_MAX."""
+    return bounded_int(0, DOMAIN_ID_MAX, "the DDS port mapping")(text)
+
+
+def regex(text: str) -> str:
+    """argparse type: a Python regular expression that compiles."""
     try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise PathError(path, f"{option}: cannot create the folder ({exc.strerror})") from None
-    return path
-
-
-def check_out_file(path: Path, option: str = "--out") -> Path:
-    """Check an output file before the work (overwritten if it exists): refuse a folder, a path below a
-    file, an unwritable place. Creates the missing parent folders."""
-    if path.is_dir():
-        raise PathError(path, f"{option}: is a folder, expected a file name")
-    if path.exists() and not path.is_file():
-        raise PathError(path, f"{option}: exists and is not a regular file")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise PathError(path, f"{option}: file is not writable")
-    _check_parent(path, option)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise PathError(path, f"{option}: cannot create {path.parent} ({exc.strerror})") from None
-    return path
-
-
-def check_input_file(path: Path, option: str) -> Path:
-    """An input file that must be a readable regular file (a FIFO or a device would block the run)."""
-    if not path.exists():
-        raise PathError(path, f"{option}: not found")
-    if not path.is_file():
-        raise PathError(path, f"{option}: not a regular file")
-    if not os.access(path, os.R_OK):
-        raise PathError(path, f"{option}: not readable")
-    return path
+        re.compile(text)
+    except re.error as error:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a regular expression ({error})") from None
+    return text
