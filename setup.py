@@ -1,11 +1,13 @@
 """ament_python package roadheader_twin: a ROS 2 digital twin of the XTR260 cutting-head rotor.
 
 The nodes are listed once, in roadheader_twin/ros/registry.py (loaded here by path: the package is not
-importable while it is being built). Each becomes a console script and an executable in
-<prefix>/lib/roadheader_twin/ for `ros2 run`. colcon puts the console scripts there (setup.cfg); pip ignores
-that, so the same executables are also generated into build/ament_executables/ and shipped as data files.
-Both start with the interpreter that builds the package (`#!<sys.executable>`), never `#!/usr/bin/env
-python3`: `ros2 run` from a shell whose venv is not activated still runs the venv that has the package.
+importable while it is being built). Each becomes an executable <prefix>/lib/roadheader_twin/<node> for
+`ros2 run` (the node's name), generated at build time into build/ament_executables/ and shipped as a data
+file, and a console script with the package's prefix (`roadheader-twin-monitor`, ...: a bare `monitor` on
+PATH would shadow other tools; colcon puts the console scripts into lib/roadheader_twin/ too, setup.cfg).
+The executables start with the interpreter that builds the package (`#!<sys.executable>`, never
+`#!/usr/bin/env python3`): `ros2 run` from a shell whose venv is not activated still runs the venv that has
+the package. Nothing with an interpreter path is committed: each install writes its own.
 """
 
 import runpy
@@ -76,7 +78,7 @@ def setup_kwargs() -> dict[str, object]:
         "entry_points": {
             "console_scripts": [
                 "roadheader-twin = roadheader_twin.cli:main",
-                *(f"{node} = {REGISTRY['entry'](node).module}:main" for node in NODES),
+                *(f"{node.console_script} = {node.module}:main" for node in REGISTRY["NODES"]),
             ],
         },
     }

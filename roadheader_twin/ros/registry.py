@@ -1,8 +1,10 @@
 """The twin's ROS nodes: one table for setup.py (executables, console scripts), `roadheader-twin up`, the
 launch file and the tests.
 
-Each row is a node: its name (node name, executable and console script alike), the module under
-roadheader_twin/ros/ whose `main()` runs it, and its role:
+Each row is a node: its name (node name and `ros2 run` executable alike), the module under
+roadheader_twin/ros/ whose `main()` runs it, and its role. Its console script carries the package's prefix
+(`roadheader-twin-rotor-simulator`, `roadheader-twin-monitor`, ...: a generic `monitor` or `player` on PATH
+would shadow other tools once the venv is active):
 
 * `stage`: a pipeline stage, started by `up` and the launch file in table order (downstream first) and given
   config/twin_params.yaml;
@@ -18,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 PACKAGE = "roadheader_twin"
+CONSOLE_PREFIX = "roadheader-twin-"  # console scripts: roadheader-twin-<node with dashes>
 
 
 @dataclass(frozen=True)
@@ -32,6 +35,11 @@ class NodeEntry:
     def module(self) -> str:
         """The module whose main() runs the node."""
         return f"{PACKAGE}.ros.{self.name}"
+
+    @property
+    def console_script(self) -> str:
+        """The node's console script in a venv: `roadheader-twin-<name>` with dashes (`ros2 run` keeps `name`)."""
+        return CONSOLE_PREFIX + self.name.replace("_", "-")
 
 
 NODES: tuple[NodeEntry, ...] = (

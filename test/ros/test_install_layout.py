@@ -71,6 +71,13 @@ def test_node_executables(prefix: Path, node: str) -> None:
     assert exe.read_text().splitlines()[0] == f"#!{sys.executable}"
 
 
+def test_console_scripts_carry_the_package_prefix(prefix: Path) -> None:
+    """bin/ has roadheader-twin-<node> for each node and no bare node name (it would shadow other tools)."""
+    scripts = {path.name for path in (prefix / "bin").iterdir()}
+    assert {node.console_script for node in REGISTRY} <= scripts, sorted(scripts)
+    assert not set(NODES) & scripts, sorted(scripts)
+
+
 def test_run_installed_node_like_ros2_run(prefix: Path, tmp_path: Path) -> None:
     """lib/roadheader_twin/load_generator --ros-args -p seed:=abc: the installed node exits 2 with one line."""
     site = next(prefix.glob("lib/python3*/site-packages"))
