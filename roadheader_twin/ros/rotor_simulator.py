@@ -6,7 +6,7 @@ published as soon as computed, in paced mode released by a steady wall-clock tim
 real_time_factor, so sim time advances smoothly rather than in 0.1 s steps.
 
 Faults switch on while it runs through the parameter `faults` (a string array of faults.* overrides, e.g.
-`ros2 param set /rotor_simulator faults "['faults.lost_picks.picks=[0, 19]']"`, any faults.* key): a bad
+`ros2 param set /roadheader/rotor_simulator faults "['faults.lost_picks.picks=[0, 19]']"`, any faults.* key): a bad
 request is refused with its one-line reason; an accepted one takes effect at the next load block (lost picks on
 the load blocks, the other faults in the integrator: RotorIntegrator.set_faults) and is published as JSON on
 /roadheader/fault_events, which the recorder records (model.fault_switch, docs/faults.md).
