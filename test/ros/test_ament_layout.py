@@ -59,10 +59,10 @@ def _setup_kwargs() -> dict[str, Any]:
 
 def test_console_scripts_carry_the_package_prefix() -> None:
     """No generic `monitor`, `player`, `recorder` ... on PATH: roadheader-twin-<node with dashes> each."""
-    scripts = dict(
-        (name.strip(), target.strip())
+    scripts = {
+        name.strip(): target.strip()
         for name, target in (line.split("=") for line in _setup_kwargs()["entry_points"]["console_scripts"])
-    )
+    }
     expected = {f"{CONSOLE_PREFIX}{n.name.replace('_', '-')}": f"{n.module}:main" for n in NODES}
     assert scripts == {"roadheader-twin": "roadheader_twin.cli:main", **expected}
     assert scripts["roadheader-twin-rotor-simulator"] == "roadheader_twin.ros.rotor_simulator:main"

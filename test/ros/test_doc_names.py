@@ -14,7 +14,8 @@ STALE = re.compile(r"(?<![\w/*.}])/(" + "|".join(n.name for n in NODES) + r")\b"
 
 
 def test_no_node_is_named_outside_its_namespace() -> None:
-    files = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md")), *sorted((REPO / "roadheader_twin").rglob("*.py"))]
+    docs = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+    files = [*docs, *sorted((REPO / "roadheader_twin").rglob("*.py"))]
     found = [
         f"{path.relative_to(REPO)}:{number}: {line.strip()}"
         for path in files
