@@ -10,7 +10,10 @@ channel every `diagnostic_period_s` wall s and at each level change; STALE after
 Service `~/reset_alarms` (std_srvs/Trigger): every level back to OK (also latched ones).
 
 The monitor's parameters (MONITOR_PARAMS) can be changed while it runs (`ros2 param set`, the dashboard);
-a bad value is refused with a reason and changes nothing. The twin's run parameters (condition, ...) are read
+a bad value is refused with a reason and changes nothing. Each is statically typed once its start value is
+checked (double, integer, bool, string, double array; MONITOR_RANGES as descriptor ranges), so a refused set
+keeps the parameter's type, and an integer set on a double (`ros2 param set ... alert_mm_s 150`) is stored as
+the double 150.0 (ros/params.py: pin_type, widen_integers). The twin's run parameters (condition, ...) are read
 once, as in every node: the head's nominal speed and spline teeth come from the configuration. An end-of-run
 marker (empty block) restarts the windows; the node runs until SIGINT.
 """
@@ -49,7 +52,7 @@ from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES
 from roadheader_twin.ros import qos
 from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
 from roadheader_twin.ros.convert import to_msg
-from roadheader_twin.ros.params import declare_settings
+from roadheader_twin.ros.params import declare_settings, pin_type, static_type
 
 NAME = "monitor"
 NAMESPACE = topics.CONDITION.rsplit("/", 1)[0]  # "/roadheader": the twin's default namespace
@@ -77,6 +80,21 @@ MONITOR_PARAMS: dict[str, tuple[Any, str]] = {
     "reliable_input": (False, "subscribe reliable (lock-step tests); default best effort (never stalls the twin)"),
 }
 _FLOAT_ARRAYS = ("velocity_band_hz", "band_edges_hz")
+# inclusive descriptor ranges (what `ros2 param describe` shows; MonitorSettings.check refuses the rest, e.g. 0 s)
+MONITOR_RANGES: dict[str, tuple[float, float]] = {
+    "window_s": (0.0, math.inf),
+    "order_window_s": (0.0, math.inf),
+    "rotation_orders": (0, 2**31 - 1),
+    "mesh_sidebands": (0, 2**31 - 1),
+    "spectrum_period_s": (0.0, math.inf),
+    "spectrum_record_s": (4.0, math.inf),
+    "alert_mm_s": (0.0, math.inf),
+    "trip_mm_s": (0.0, math.inf),
+    "deadband": (0.0, 1.0),
+    "min_duration_s": (0.0, math.inf),
+    "stale_after_s": (0.0, math.inf),
+    "diagnostic_period_s": (0.0, math.inf),
+}
 
 
 def coerce_parameter(name: str, value: Any) -> Any:
@@ -147,6 +165,8 @@ class MonitorNode(Node):
         self.done = False
         self.interrupted = False
         self.monitor = ConditionMonitor(settings_from(self.values, config.rotor.spline_teeth))
+        for name, (default, text) in MONITOR_PARAMS.items():  # checked: from now on statically typed
+            pin_type(self, name, self.values[name], static_type(default), text, MONITOR_RANGES.get(name))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         out_qos = qos.profile("block", self.settings.fast)
         self.pub_condition = self.create_publisher(ConditionIndicators, CONDITION, out_qos)

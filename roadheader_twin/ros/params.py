@@ -3,10 +3,20 @@
 Every node declares the common run parameters (`COMMON`), its own (`ParamSpec`s passed in by the node) and
 every value of the twin's configuration as `config.<section>.<key>` (e.g. `config.sensor.sample_rate`),
 defaulting to the value the chosen condition resolves to, so `ros2 param list/get` shows the effective
-configuration. All are read-only (they are read once at start-up) and dynamically typed, so the type check
-is ours and its message is one line naming the parameter:
+configuration. They are read-only (read once at start-up) and dynamically typed, so the type check is ours
+and its message is one line naming the parameter:
 
     parameter seed = 'abc': expected an integer
+
+A parameter that can change while the node runs (the rotor's `faults`, the monitor's) is *statically* typed
+once its start value is checked (`pin_type`, with a range where one helps): rclpy then refuses a set of
+another type and the descriptor keeps its type (a dynamically typed parameter takes the type of a refused
+set). `widen_integers` turns an integer set on a double (`ros2 param set ... alert_mm_s 150`) into a double,
+and an empty array (`"[]"` arrives as a bool array) into an empty array of the declared type.
+
+Undeclared keys. A params file or `-p` is often shared by several nodes (`/**`): a key that another twin node
+declares (registry.known_parameters(), the run parameters, config.*) is left alone; one that no twin node
+knows (a typo such as `sede:=5`) is refused with one line, exit 2.
 
 The configuration is `roadheader_twin.config.load_config(condition, overrides)`, where the overrides are
 the `config.*` parameters that differ from the condition's value, then the `overrides` string array
@@ -21,13 +31,18 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
+from rcl_interfaces.msg import (  # type: ignore[import-untyped]
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from roadheader_twin.config import SCHEMA, TwinConfig, load_config
 from roadheader_twin.errors import ConfigError, TwinError
 from roadheader_twin.model.step_control import resolve_step
+from roadheader_twin.ros.registry import known_parameters
 
 MODES = ("paced", "fast")
 UNBOUNDED_FAST = "{where}: an unbounded run is paced only (fast mode needs a finite duration)"
@@ -49,6 +64,7 @@ class ParamSpec:
     default: Any
     description: str
     check: Callable[[Any], str | None] | None = None
+    read_only: bool = True  # False: can change while the node runs (statically typed once checked, pin_type)
 
 
 def positive(value: Any) -> str | None:
@@ -173,13 +189,13 @@ def parameter_overrides(node: Node) -> dict[str, Any]:
     return overrides
 
 
-def declare_value(node: Node, name: str, default: Any, description: str = "") -> Any:
-    """Declare a read-only, dynamically typed parameter and return its value.
+def declare_value(node: Node, name: str, default: Any, description: str = "", read_only: bool = True) -> Any:
+    """Declare a dynamically typed parameter (read-only unless told) and return its value.
 
     A list default is declared as a *string array*: rclpy would type an empty Python list as a byte array,
     and a params file's `[]` arrives unset, which `ros2 param dump` writes as `null`, a value no params file
     can give back. So an unset or absent string array becomes a typed empty one (dumped as `[]`)."""
-    descriptor = ParameterDescriptor(description=description, dynamic_typing=True, read_only=True)
+    descriptor = ParameterDescriptor(description=description, dynamic_typing=True, read_only=read_only)
     if isinstance(default, list | tuple):
         given = parameter_overrides(node).get(name)
         if given is None or given.type_ == Parameter.Type.NOT_SET:
@@ -192,15 +208,75 @@ def declare_value(node: Node, name: str, default: Any, description: str = "") ->
     return node.declare_parameter(name, default, descriptor).value
 
 
+_SCALAR_TYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+                 str: Parameter.Type.STRING}  # fmt: skip
+_ARRAY_TYPES = {bool: Parameter.Type.BOOL_ARRAY, int: Parameter.Type.INTEGER_ARRAY,
+                float: Parameter.Type.DOUBLE_ARRAY, str: Parameter.Type.STRING_ARRAY}  # fmt: skip
+_WIDENED = {  # set type -> declared type it is widened to (int -> double)
+    (Parameter.Type.INTEGER, Parameter.Type.DOUBLE),
+    (Parameter.Type.INTEGER_ARRAY, Parameter.Type.DOUBLE_ARRAY),
+}
+_ARRAYS = frozenset(_ARRAY_TYPES.values()) | {Parameter.Type.BYTE_ARRAY}
+
+
+def static_type(default: Any) -> Parameter.Type:
+    """The ROS type of a parameter whose default is `default`: its scalar type, or an array of the type of
+    its first element (an empty list: a string array)."""
+    if isinstance(default, list | tuple):
+        return _ARRAY_TYPES[type(default[0]) if default else str]
+    return _SCALAR_TYPES[type(default)]
+
+
+def pin_type(
+    node: Node,
+    name: str,
+    value: Any,
+    kind: Parameter.Type,
+    description: str,
+    value_range: tuple[float, float] | None = None,
+) -> None:
+    """Store the checked `value` as type `kind` and make `name` statically typed (writable), with an
+    inclusive FloatingPointRange / IntegerRange `value_range` (a double / integer parameter) if given."""
+    descriptor = ParameterDescriptor(description=description, type=kind.value, dynamic_typing=False)
+    if value_range is not None and kind == Parameter.Type.DOUBLE:
+        descriptor.floating_point_range = [FloatingPointRange(from_value=value_range[0], to_value=value_range[1])]
+    elif value_range is not None and kind == Parameter.Type.INTEGER:
+        descriptor.integer_range = [IntegerRange(from_value=int(value_range[0]), to_value=int(value_range[1]))]
+    node.set_descriptor(name, descriptor, Parameter(name, kind, value).get_parameter_value())
+
+
+def widen_integers(node: Node) -> Callable[[list[Parameter[Any]]], list[Parameter[Any]]]:
+    """A pre-set callback for `node`: an integer (array) set on a statically typed double (array) becomes a
+    double (array), an empty array of any type an empty array of the declared type; the rest as given."""
+
+    def widen(params: list[Parameter[Any]]) -> list[Parameter[Any]]:
+        return [_widened(node, param) for param in params]
+
+    return widen
+
+
+def _widened(node: Node, param: Parameter[Any]) -> Parameter[Any]:
+    declared = node.describe_parameter(param.name) if node.has_parameter(param.name) else None
+    kind = Parameter.Type(declared.type) if declared is not None and not declared.dynamic_typing else None
+    if kind is not None and (param.type_, kind) in _WIDENED:
+        value = float(param.value) if kind == Parameter.Type.DOUBLE else [float(v) for v in param.value]
+        return Parameter(param.name, kind, value)
+    if kind in _ARRAYS and param.type_ in _ARRAYS and param.type_ != kind and len(param.value) == 0:
+        return Parameter(param.name, kind, [])
+    return param
+
+
 def refuse_undeclared(node: Node) -> None:
-    """ParameterError if a parameter given to `node` is not one it declares (a typo such as `sede:=5`)."""
-    unknown = sorted(name for name in parameter_overrides(node) if not node.has_parameter(name))
+    """ParameterError if a parameter given to `node` is neither one it declares nor one another twin node
+    declares (a typo such as `sede:=5`); another node's key is left alone (a shared params file or -p)."""
+    known = known_parameters() | {spec.name for spec in COMMON} | {CONFIG_PREFIX + key for key in SCHEMA}
+    given = parameter_overrides(node)
+    unknown = sorted(name for name in given if not node.has_parameter(name) and name not in known)
     if unknown:
-        given = parameter_overrides(node)[unknown[0]].value
         more = f" (and {', '.join(unknown[1:])})" if len(unknown) > 1 else ""
         raise ParameterError(
-            f"parameter {unknown[0]} = {given!r}{more}: not a parameter of {node.get_name()} "
-            "(ros2 param list names them)"
+            f"parameter {unknown[0]} = {given[unknown[0]].value!r}{more}: not a parameter of {node.get_name()} "
+            "nor of any other twin node (ros2 param list names them)"
         )
 
 
@@ -208,10 +284,19 @@ def _declare(node: Node, name: str, default: Any, description: str) -> Any:
     return declare_value(node, name, default, description)
 
 
+def _declare_spec(node: Node, spec: ParamSpec) -> Any:
+    """Declare, read and check one ParamSpec; a writable one is then statically typed (pin_type)."""
+    value = coerce(spec, declare_value(node, spec.name, spec.default, spec.description, spec.read_only))
+    if not spec.read_only:
+        pin_type(node, spec.name, value, static_type(spec.default), spec.description)
+    return value
+
+
 def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
     """Declare and validate every parameter of `node`; raises ParameterError with one line."""
-    values = {spec.name: coerce(spec, _declare(node, spec.name, spec.default, spec.description)) for spec in COMMON}
-    mine = {spec.name: coerce(spec, _declare(node, spec.name, spec.default, spec.description)) for spec in own}
+    node.add_pre_set_parameters_callback(widen_integers(node))
+    values = {spec.name: _declare_spec(node, spec) for spec in COMMON}
+    mine = {spec.name: _declare_spec(node, spec) for spec in own}
     if values["duration"] == math.inf and values["mode"] == "fast":
         raise ParameterError(UNBOUNDED_FAST.format(where="parameter duration = inf"))
     overrides = tuple(values["overrides"])

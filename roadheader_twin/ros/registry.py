@@ -30,6 +30,10 @@ class NodeEntry:
     name: str
     role: str  # "stage" or "tool"
     summary: str
+    # the node's own parameters, beyond the run parameters and config.* every stage declares (ros/params.py):
+    # a node leaves alone a key another twin node declares (one params file or `-p` shared across nodes)
+    # and refuses only what no twin node knows; test/ros/test_params_file.py checks these against the nodes
+    parameters: tuple[str, ...] = ()
 
     @property
     def module(self) -> str:
@@ -42,17 +46,55 @@ class NodeEntry:
         return CONSOLE_PREFIX + self.name.replace("_", "-")
 
 
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(text.split())
+
+
 NODES: tuple[NodeEntry, ...] = (
     NodeEntry("virtual_accelerometer", "stage", "RotorState -> AccelerationBlock + Imu (SCADAS-like sampling)"),
-    NodeEntry("rotor_simulator", "stage", "CuttingLoad -> RotorState + /clock (Newmark-beta rotor)"),
-    NodeEntry("load_generator", "stage", "-> CuttingLoad + WrenchStamped (chi-square pick loads)"),
-    NodeEntry("recorder", "tool", "twin topics -> rosbag2 MCAP bag"),
-    NodeEntry("monitor", "tool", "AccelerationBlock + RotorState -> ConditionIndicators, Spectrum, /diagnostics"),
-    NodeEntry("player", "tool", "rosbag2 MCAP bag -> topics, /clock"),
+    NodeEntry(
+        "rotor_simulator", "stage", "CuttingLoad -> RotorState + /clock (Newmark-beta rotor)", ("clock_rate", "faults")
+    ),
+    NodeEntry(
+        "load_generator",
+        "stage",
+        "-> CuttingLoad + WrenchStamped (chi-square pick loads)",
+        ("load_block_size", "wrench_rate", "max_blocks_ahead"),
+    ),
+    NodeEntry(
+        "recorder",
+        "tool",
+        "twin topics -> rosbag2 MCAP bag",
+        _names(
+            "out_dir topics regex split_size_mb split_duration_s discovery_period_s flush_period_s config_file "
+            "log_time drain_timeout_s"
+        ),
+    ),
+    NodeEntry(
+        "monitor",
+        "tool",
+        "AccelerationBlock + RotorState -> ConditionIndicators, Spectrum, /diagnostics",
+        _names(
+            "window_s velocity_band_hz band_edges_hz order_window_s rotation_orders mesh_sidebands "
+            "spectrum_period_s spectrum_record_s zone_table alert_mm_s trip_mm_s deadband min_duration_s latching "
+            "stale_after_s diagnostic_period_s reliable_input"
+        ),
+    ),
+    NodeEntry(
+        "player",
+        "tool",
+        "rosbag2 MCAP bag -> topics, /clock",
+        _names("bag rate loop start_offset topics publish_clock clock_rate_hz wait_for_subscribers_s"),
+    ),
 )
 
 STAGES: tuple[str, ...] = tuple(n.name for n in NODES if n.role == "stage")  # start order: downstream first
 RECORDER = "recorder"
+
+
+def known_parameters() -> frozenset[str]:
+    """Every node-specific parameter name some twin node declares (the run parameters and config.* aside)."""
+    return frozenset(name for node in NODES for name in node.parameters)
 
 
 def entry(name: str) -> NodeEntry:

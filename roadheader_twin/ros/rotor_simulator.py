@@ -9,7 +9,9 @@ Faults switch on while it runs through the parameter `faults` (a string array of
 `ros2 param set /roadheader/rotor_simulator faults "['faults.lost_picks.picks=[0, 19]']"`, any faults.* key): a bad
 request is refused with its one-line reason; an accepted one takes effect at the next load block (lost picks on
 the load blocks, the other faults in the integrator: RotorIntegrator.set_faults) and is published as JSON on
-/roadheader/fault_events, which the recorder records (model.fault_switch, docs/faults.md).
+/roadheader/fault_events, which the recorder records (model.fault_switch, docs/faults.md). A `faults` value
+given at start (`-p "faults:=['faults.unbalance.mass_eccentricity=50']"`, a params file, the output of
+`ros2 param dump`) is the first request, switched on at the first load block; a bad one exits 2.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import time
 from collections import deque
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # type: ignore[import-untyped]
+from rcl_interfaces.msg import SetParametersResult  # type: ignore[import-untyped]
 from rclpy.parameter import Parameter
 from roadheader_twin_msgs.msg import CuttingLoad, RotorState
 from rosgraph_msgs.msg import Clock
@@ -33,19 +35,30 @@ from roadheader_twin.model.fault_switch import FaultSwitch
 from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
 from roadheader_twin.model.warmup import compile_kernels
 from roadheader_twin.ros.common import POLL_S, BlockStage, StageFailedError, run_node
-from roadheader_twin.ros.params import ParamSpec, positive
+from roadheader_twin.ros.params import ParameterError, ParamSpec, positive
 
 NAME = "rotor_simulator"
+FAULTS_TEXT = "faults.* overrides switched on at the next load block (docs/faults.md)"
 
 
 class RotorSimulatorNode(BlockStage):
     """Integrates the rotor over the received load blocks."""
 
-    OWN_PARAMS = (ParamSpec("clock_rate", 100.0, "Hz (sim time) of /clock ticks", positive),)
+    OWN_PARAMS = (
+        ParamSpec("clock_rate", 100.0, "Hz (sim time) of /clock ticks", positive),
+        ParamSpec("faults", [], FAULTS_TEXT, read_only=False),
+    )
 
     def __init__(self) -> None:
         super().__init__(NAME, topics.CUTTING_LOAD, CuttingLoad, load_block_from_msg)
         self.integrator = RotorIntegrator(self.settings.config)
+        self.fault_switch = FaultSwitch(self.integrator.config)
+        start_faults = _fault_overrides(self.settings.node["faults"])
+        try:
+            if start_faults:  # checked before the kernels load: a bad one exits 2 at once
+                self.fault_switch.request(start_faults)
+        except ConfigError as error:
+            raise ParameterError(f"parameter faults: {error}") from None
         jit_s = compile_kernels(self.settings.config, self.integrator.rotor)  # before any reader can wait on us
         self.get_logger().info(f"kernels ready in {jit_s:.2f} s")
         self.tick_ns = round(1e9 / self.settings.node["clock_rate"])
@@ -56,10 +69,7 @@ class RotorSimulatorNode(BlockStage):
         self._next_out = 0  # index of the next rotor output sample
         self.add_output(topics.ROTOR_STATE, RotorState, "block", 2 if self.fast else 1)
         self.add_output(topics.CLOCK, Clock, "clock", 0)
-        self.fault_switch = FaultSwitch(self.integrator.config)
         self.add_output(topics.FAULT_EVENTS, String, "block", 0, stream=False)
-        text = "faults.* overrides switched on at the next load block (docs/faults.md)"
-        self.declare_parameter("faults", [""], ParameterDescriptor(description=text, dynamic_typing=True))
         self.add_on_set_parameters_callback(self._on_fault_request)
         if not self.fast:
             self.create_timer(POLL_S, self._release_ticks, clock=self.steady)
@@ -101,9 +111,9 @@ class RotorSimulatorNode(BlockStage):
         for param in params:
             if param.name != "faults":
                 continue
-            overrides = [str(v) for v in (param.value or []) if str(v).strip()]
             try:
-                self.fault_switch.request(overrides)
+                if _fault_overrides(param.value):  # [] or [''] asks for nothing
+                    self.fault_switch.request(_fault_overrides(param.value))
             except ConfigError as error:
                 return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
@@ -160,6 +170,11 @@ class RotorSimulatorNode(BlockStage):
     def summary(self) -> dict[str, Any]:
         """Base summary + load samples received and states published."""
         return {**super().summary(), "load_samples": self.received}
+
+
+def _fault_overrides(value: list[str]) -> list[str]:
+    """The non-blank faults.* overrides of a `faults` value (its type is checked by the declaration)."""
+    return [text for text in value if text.strip()]
 
 
 def main(args: list[str] | None = None) -> int:
