@@ -17,6 +17,7 @@
 /**/rotor_simulator:
   ros__parameters:
     clock_rate: 100.0         # Hz (sim time) of /clock ticks
+    faults: []                # faults.* overrides switched on at the first load block; can change while it runs (docs/faults.md)
 
 /**/monitor:                  # roadheader_twin.ros.monitor in any namespace (docs/monitoring.md); all can change at run time
   ros__parameters:

@@ -285,10 +285,19 @@ def _declare(node: Node, name: str, default: Any, description: str) -> Any:
 
 
 def _declare_spec(node: Node, spec: ParamSpec) -> Any:
-    """Declare, read and check one ParamSpec; a writable one is then statically typed (pin_type)."""
-    value = coerce(spec, declare_value(node, spec.name, spec.default, spec.description, spec.read_only))
-    if not spec.read_only:
-        pin_type(node, spec.name, value, static_type(spec.default), spec.description)
+    """Declare, read and check one ParamSpec. The checked value is stored with the spec's type (`-p
+    clock_rate:=50` is the double 50.0, `duration:=inf` the double inf, as `ros2 param get` then shows);
+    then a read-only parameter is made read-only, a writable one statically typed (pin_type)."""
+    value = coerce(spec, declare_value(node, spec.name, spec.default, spec.description, read_only=False))
+    kind = static_type(spec.default)
+    if spec.read_only:
+        if node.get_parameter(spec.name).type_ != kind:
+            node.set_parameters([Parameter(spec.name, kind, value)])
+        node.set_descriptor(
+            spec.name, ParameterDescriptor(description=spec.description, dynamic_typing=True, read_only=True)
+        )
+    else:
+        pin_type(node, spec.name, value, kind, spec.description)
     return value
 
 

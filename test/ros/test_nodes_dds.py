@@ -38,7 +38,7 @@ def _interfaces() -> None:
         ("load_generator", ["-p", "seed:=["], "bad ROS arguments: Couldn't parse parameter override rule"),
         ("rotor_simulator", ["--params-file"], "bad ROS arguments: Couldn't parse trailing --params-file flag"),
         ("load_generator", ["-p", "sede:=5"], "parameter sede = 5: not a parameter of load_generator"),
-        ("virtual_accelerometer", ["-p", "clock_rate:=50.0"], "clock_rate = 50.0: not a parameter of virtual_acc"),
+        ("virtual_accelerometer", ["-p", "clok_rate:=50.0"], "clok_rate = 50.0: not a parameter of virtual_acc"),
         ("recorder", ["-p", "out_dir:=/tmp/x", "-p", "flush_period_s:=0.0"], "flush_period_s = 0.0: expected a numb"),
         ("player", ["-p", "bag:=bags/fp6_sample", "-p", "rate:=.nan"], "parameter rate = nan: expected a finite"),
         ("player", ["-p", "bag:=bags/fp6_sample", "-p", "clock_rate_hz:=0"], "clock_rate_hz = 0.0: expected a num"),

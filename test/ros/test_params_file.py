@@ -49,3 +49,17 @@ def test_node_sections_hold_each_node_own_parameters(document: dict[str, Any]) -
         assert sections.get(name, {}) == own, name
     assert sections["monitor"] == {name: default for name, (default, _) in monitor.MONITOR_PARAMS.items()}
     assert set(sections) <= {*STAGES, "monitor"}
+
+
+def test_the_registry_names_every_node_own_parameters() -> None:
+    """registry.NodeEntry.parameters (what a node leaves alone when another node's key reaches it) lists
+    exactly each node's own parameters: the stages' OWN_PARAMS, the monitor's, the recorder's and player's."""
+    from dataclasses import fields
+
+    from roadheader_twin.ros import player, recorder
+
+    declared = {name: tuple(spec.name for spec in cls.OWN_PARAMS) for name, cls in STAGE_CLASSES.items()}
+    declared["monitor"] = tuple(monitor.MONITOR_PARAMS)
+    declared["recorder"] = tuple(f.name for f in fields(recorder.RecorderOptions))
+    declared["player"] = tuple(f.name for f in fields(player.PlayOptions))
+    assert {node.name: node.parameters for node in NODES} == declared
