@@ -12,7 +12,10 @@ confirmed on the handshake topic that they match it (ros/handshake.py). A stage 
 once its own outputs are confirmed, so the load generator - which waits for the rotor's confirmation -
 starts when the whole chain downstream is connected, and paced mode starts its clock only then. Until its first
 message a node looks at the handshake and its input every STARTUP_POLL_S (10 ms: each hop of that chain costs at
-most that), then every HOUSEKEEPING_S.
+most that) for BURST_S after each event that can change the answer (a publisher or subscription of its matching
+a peer, a handshake confirmation arriving; `wake`), and otherwise every WAIT_POLL_S: a node waiting for readers
+that are not there sleeps in the executor's wait set instead of polling (4 wake-ups a second, not 200). Once
+streaming it looks every HOUSEKEEPING_S.
 
 End of run (the end-of-run marker): a block with **zero samples**, `first_index` = the next index. The load
 generator sends one after its last block (or on SIGINT); a stage that receives it flushes its core object
@@ -42,10 +45,12 @@ import rclpy
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import ReliabilityPolicy
+from rclpy.timer import Timer
 
 from roadheader_twin import topics
 from roadheader_twin.errors import TwinError
@@ -59,6 +64,9 @@ POLL_S = 0.01  # s, period of the steady-clock timers (readiness, pacing, end de
 HOUSEKEEPING_S = 0.05  # s between two handshake / end-of-run / heartbeat checks once streaming
 STARTUP_POLL_S = POLL_S  # s between two handshake / input checks until the node's first message
 STREAMING_TIMER_NS = round(HOUSEKEEPING_S * 1e9)  # ns between two upstream checks of a stage once streaming
+WAIT_POLL_S = 0.25  # s between two checks of a starting node while nothing happens (wait_timeout, graph lag)
+WAIT_POLL_NS = round(WAIT_POLL_S * 1e9)
+BURST_S = 1.0  # s of STARTUP_POLL_S checks after each event (DDS graph caches lag the match by up to ~0.1 s)
 HEARTBEAT_S = 0.5  # s between two rewrites of the summary file
 UPSTREAM_GRACE_S = 2.0  # s an upstream publisher must be gone, with no input, before the stage ends
 INTERRUPT_GRACE_S = 3.0  # s a stage waits, after SIGINT, for its upstream's end-of-run marker
@@ -81,7 +89,11 @@ class TwinNode(Node):
         self.settings: NodeSettings = declare_settings(self, self.OWN_PARAMS)
         self.fast = self.settings.fast
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.handshake = Handshake(self)
+        self._poll_timers: dict[Timer, int] = {}  # timer -> its own period in ns (poll_timer)
+        self._fast_cadence = True  # starting: the poll timers run at their own period (else WAIT_POLL_S)
+        self._burst_until = time.monotonic() + BURST_S  # peers are being discovered right after start
+        self.wakeups = 0  # spin-loop iterations (the summary reports them: a waiting node should sleep)
+        self.handshake = Handshake(self, on_change=self.wake)
         self.counts: dict[str, int] = {}
         self.lost_samples = 0
         self.sim_time_s = 0.0  # s, sim time of the last sample this node handled
@@ -113,7 +125,9 @@ class TwinNode(Node):
         """A publisher on the canonical `topic` (relative in this namespace) with the mode's QoS for `kind`;
         `pipeline_subscribers` + extra readers must confirm it before use. An event topic (`stream=False`,
         e.g. fault_events: rare messages long after start-up) waits for no reader."""
-        publisher = self.create_publisher(msg_type, topics.relative(topic), qos.profile(kind, self.fast))
+        publisher = self.create_publisher(
+            msg_type, topics.relative(topic), qos.profile(kind, self.fast), event_callbacks=self.wake_on_match()
+        )
         self._pubs[topic] = publisher
         self._resolved[topic] = publisher.topic_name
         self._needed[topic] = pipeline_subscribers + self.settings.extra_subscribers if stream else 0
@@ -205,15 +219,52 @@ class TwinNode(Node):
         return self._t_first is None and self._closing is None
 
     def housekeeping_period(self) -> float:
-        """s between two housekeeping calls: STARTUP_POLL_S while starting, so that each hop of the handshake
-        chain (a reader confirms, its writer counts it, subscribes upstream, confirms there ...) costs at
-        most 10 ms, not 50; HOUSEKEEPING_S once streaming."""
-        return STARTUP_POLL_S if self.starting else HOUSEKEEPING_S
+        """s between two housekeeping calls: STARTUP_POLL_S while starting and something happened in the last
+        BURST_S, so that each hop of the handshake chain (a reader confirms, its writer counts it, subscribes
+        upstream, confirms there ...) costs at most 10 ms, not 50; WAIT_POLL_S while starting and nothing
+        happens (the wait blocks); HOUSEKEEPING_S once streaming."""
+        if not self.starting:
+            return HOUSEKEEPING_S
+        return STARTUP_POLL_S if self._fast_cadence else WAIT_POLL_S
+
+    # ----------------------------------------------------------------------------------------- waiting
+
+    def poll_timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
+        """A steady-clock timer of `period_s` that, while the node is starting, runs only in bursts after
+        events and every WAIT_POLL_S otherwise (`wake`); its own period once the node streams."""
+        timer = self.create_timer(period_s, callback, clock=self.steady)
+        self._poll_timers[timer] = round(period_s * 1e9)
+        return timer
+
+    def wake_on_match(self) -> PublisherEventCallbacks:
+        """Event callbacks for a publisher: a subscription matching or leaving it wakes the node."""
+        return PublisherEventCallbacks(matched=self.wake)
+
+    def wake_on_match_sub(self) -> SubscriptionEventCallbacks:
+        """Event callbacks for a subscription: a publisher matching or leaving it wakes the node."""
+        return SubscriptionEventCallbacks(matched=self.wake)
+
+    def wake(self, _event: Any = None) -> None:
+        """Something that can change the start-up's answer happened: look now, then every STARTUP_POLL_S for
+        BURST_S."""
+        self._burst_until = time.monotonic() + BURST_S
+        self._next_housekeeping = 0.0
+        self._set_cadence(fast=True)
+
+    def _set_cadence(self, *, fast: bool) -> None:
+        if fast == self._fast_cadence:
+            return
+        self._fast_cadence = fast
+        for timer, own_ns in self._poll_timers.items():
+            timer.timer_period_ns = own_ns if fast else max(own_ns, WAIT_POLL_NS)
+            timer.reset()
 
     def housekeeping(self) -> None:
         """Called by the spin loop: handshake, the end of run, the heartbeat (each at most every
-        housekeeping_period() s)."""
+        housekeeping_period() s); the start-up cadence (bursts after events, else WAIT_POLL_S)."""
+        self.wakeups += 1
         now = time.monotonic()
+        self._set_cadence(fast=not self.starting or now < self._burst_until)
         if now < self._next_housekeeping:
             return
         self._next_housekeeping = now + self.housekeeping_period()
@@ -239,6 +290,7 @@ class TwinNode(Node):
             "sim_time_s": self.sim_time_s,
             "lost_samples": self.lost_samples,
             "exit_code": self.exit_code,
+            "spin_wakeups": self.wakeups,
             "finished": self.done or self._closing is not None,
             "wall_imported": self._t_imported,
             "wall_start": self._t_start,
@@ -280,7 +332,7 @@ class BlockStage(TwinNode):
         self.received = 0  # input samples
         self._input_type = input_type
         self._subscribed = False
-        self._timer = self.create_timer(STARTUP_POLL_S, self._on_timer, clock=self.steady)
+        self._timer = self.poll_timer(STARTUP_POLL_S, self._on_timer)
 
     def subscribe_when_ready(self) -> None:
         """Subscribe to the input only once this stage's outputs are confirmed, then confirm the input.
@@ -290,7 +342,11 @@ class BlockStage(TwinNode):
         if not self._subscribed and self.outputs_ready():
             self._subscribed = True
             subscription = self.create_subscription(
-                self._input_type, topics.relative(self.input_topic), self._on_message, qos.profile("block", self.fast)
+                self._input_type,
+                topics.relative(self.input_topic),
+                self._on_message,
+                qos.profile("block", self.fast),
+                event_callbacks=self.wake_on_match_sub(),
             )
             self.handshake.watch(subscription)
 

@@ -19,6 +19,7 @@ cannot suffer the loss it guards against. It replaces a fixed `settle` wait (1 s
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from typing import Any
 
 from rclpy.node import Node
@@ -44,8 +45,10 @@ def gid_text(gid: Any) -> str:
 class Handshake:
     """The handshake of one node: confirms its own subscriptions, collects the confirmations of its readers."""
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: Node, on_change: Callable[[], None] | None = None) -> None:
+        """`on_change` is called when a confirmation arrives (the node looks again at once)."""
         self.node = node
+        self._on_change = on_change
         self.name = node.get_fully_qualified_name()
         self._publisher = node.create_publisher(String, topics.HANDSHAKE, QOS)
         self._watched: dict[str, Any] = {}  # resolved topic name -> own subscription
@@ -85,6 +88,8 @@ class Handshake:
             data = json.loads(msg.data)
             key = (str(data["reader"]), str(data["topic"]))
             self._confirmed[key] = frozenset(str(w) for w in data["writers"])
+            if self._on_change is not None:
+                self._on_change()
         except (ValueError, KeyError, TypeError):
             self.node.get_logger().warning(f"{topics.HANDSHAKE}: ignoring a malformed confirmation {msg.data!r}")
 

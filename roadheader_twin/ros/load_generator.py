@@ -58,10 +58,15 @@ class LoadGeneratorNode(TwinNode):
         self.add_output(topics.CUTTING_LOAD_WRENCH, WrenchStamped, "mirror", 0)
         if self.fast:  # flow control: count the rotor's answers without deserialising them
             answers = self.create_subscription(
-                RotorState, topics.relative(topics.ROTOR_STATE), self._on_state, qos.profile("block", True), raw=True
+                RotorState,
+                topics.relative(topics.ROTOR_STATE),
+                self._on_state,
+                qos.profile("block", True),
+                raw=True,
+                event_callbacks=self.wake_on_match_sub(),
             )
             self.handshake.watch(answers)  # the rotor waits for this reader too
-        self.create_timer(POLL_S, self.pump, clock=self.steady)
+        self.poll_timer(POLL_S, self.pump)  # paced: the blocks' wall-clock times; starting: the wait cadence
 
     def _on_state(self, _raw: bytes) -> None:
         self.answered += 1

@@ -72,7 +72,7 @@ class RotorSimulatorNode(BlockStage):
         self.add_output(topics.FAULT_EVENTS, String, "block", 0, stream=False)
         self.add_on_set_parameters_callback(self._on_fault_request)
         if not self.fast:
-            self.create_timer(POLL_S, self._release_ticks, clock=self.steady)
+            self.poll_timer(POLL_S, self._release_ticks)  # no ticks before the first state: sleeps while waiting
 
     def check_first(self, block: LoadBlock) -> None:
         """The rotor starts from rest at load sample 0: it cannot join a run in progress."""
