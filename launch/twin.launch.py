@@ -1,7 +1,8 @@
 """ros2 launch roadheader_twin twin.launch.py [condition:=fp6] [duration:=20.0] [seed:=1] [mode:=paced]
 [namespace:=/roadheader] [record:=DIR] [monitor:=true] [dashboard:=false]: the twin's stage nodes
 (ros/registry.py) with config/twin_params.yaml, as `roadheader-twin up` starts them, plus the monitor node
-and, on request, the dashboard (docs/monitoring.md).
+and, on request, the dashboard (docs/monitoring.md), run by the interpreter the package was installed with
+(ros/executables.py): a shell without the venv on PATH starts it too; if it cannot be found, one line and exit 1.
 
 With record:=DIR the recorder node records every twin topic into DIR/bag, and every stage waits for it
 (extra_subscribers 1). The stages end by themselves after warm-up + duration (end-of-run marker); once the
@@ -17,8 +18,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument, EmitEvent, ExecuteProcess, RegisterEventHandler
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix, get_package_share_directory
+from launch.actions import DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction, RegisterEventHandler
 from launch.conditions import IfCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
@@ -26,6 +27,7 @@ from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
+from roadheader_twin.ros.executables import twin_command
 from roadheader_twin.ros.registry import PACKAGE, RECORDER, STAGES
 from roadheader_twin.topics import NAMESPACE
 
@@ -39,6 +41,16 @@ ARGUMENTS = {
     "monitor": ("true", "run the monitor node (condition indicators, spectra, /diagnostics)"),
     "dashboard": ("false", "run `roadheader-twin dashboard` (Foxglove ws://localhost:8765, page http://localhost:8080)"),
 }
+
+
+def _dashboard(_context: Any) -> list[Any]:
+    """`roadheader-twin dashboard` by the interpreter the package was installed with (ros/executables.py),
+    whatever PATH holds; not found: one line, and launch exits 1 ("Caught exception in launch: ...")."""
+    try:
+        prefix: Path | None = Path(get_package_prefix(PACKAGE))
+    except PackageNotFoundError:
+        prefix = None
+    return [ExecuteProcess(cmd=[*twin_command(prefix), "dashboard"], output="screen")]
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -90,13 +102,7 @@ def generate_launch_description() -> LaunchDescription:
             output="screen",
         )
     )
-    actions.append(
-        ExecuteProcess(
-            cmd=["roadheader-twin", "dashboard"],
-            condition=IfCondition(LaunchConfiguration("dashboard")),
-            output="screen",
-        )
-    )
+    actions.append(OpaqueFunction(function=_dashboard, condition=IfCondition(LaunchConfiguration("dashboard"))))
     running = {id(stage) for stage in stages}
 
     def stage_exited(stage: Node) -> Any:

@@ -1,5 +1,6 @@
 """The ament layout without a reinstall: tools/link_ament_layout.py lays setup.py's data files into a fresh
-prefix, and setup.py's console scripts carry the package's prefix (no DDS, no pip)."""
+prefix, setup.py's console scripts carry the package's prefix, and the launch file's `roadheader-twin` is
+found from that layout (no DDS, no pip)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from typing import Any
 
 import pytest
 
+from roadheader_twin.ros.executables import ExecutableNotFoundError, twin_command
 from roadheader_twin.ros.registry import CONSOLE_PREFIX, NODES
 
 REPO = Path(__file__).resolve().parents[2]
@@ -83,3 +85,40 @@ def test_no_committed_file_names_a_machine_interpreter() -> None:
         if first.startswith(b"#!") and not first.startswith(b"#!/usr/bin/env "):
             bad.append(f"{name}: {first.decode(errors='replace').strip()}")
     assert not bad, bad
+
+
+def test_the_launch_file_finds_the_twin_command_without_the_venv_on_path(prefix: Path, tmp_path: Path) -> None:
+    """`ros2 launch ... dashboard:=true` from a shell without the venv: the command is the interpreter the
+    package was installed with, and it runs with a PATH that has no venv."""
+    command = twin_command(prefix, path="/usr/bin:/bin")
+    assert command == [sys.executable, "-m", "roadheader_twin.cli"]
+    env = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV"}
+    env["PATH"] = "/usr/bin:/bin"
+    env["PYTHONPATH"] = str(REPO)
+    done = subprocess.run([*command, "dashboard", "--help"], env=env, cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120, check=False)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "dashboard" in done.stdout
+
+
+def test_the_twin_command_falls_back_and_says_where_it_looked(tmp_path: Path) -> None:
+    """A node executable whose interpreter is gone: the console script in lib/, then PATH; none: one line."""
+    lib = tmp_path / "prefix" / "lib" / "roadheader_twin"
+    lib.mkdir(parents=True)
+    for node in NODES:
+        (lib / node.name).write_text("#!/nonexistent/python\n")
+    with pytest.raises(ExecutableNotFoundError) as missing:
+        twin_command(tmp_path / "prefix", path=str(tmp_path / "empty"))
+    text = str(missing.value)
+    assert "\n" not in text and "cannot run roadheader-twin: looked in" in text and "on PATH" in text
+    script = lib / "roadheader-twin"
+    script.write_text("#!/bin/sh\n")
+    script.chmod(0o755)
+    assert twin_command(tmp_path / "prefix", path="") == [str(script)]
+    on_path = tmp_path / "bin"
+    on_path.mkdir()
+    (on_path / "roadheader-twin").write_text("#!/bin/sh\n")
+    (on_path / "roadheader-twin").chmod(0o755)
+    assert twin_command(None, path=str(on_path)) == [str(on_path / "roadheader-twin")]
+    with pytest.raises(ExecutableNotFoundError):
+        twin_command(None, path=str(tmp_path / "empty"))
