@@ -16,7 +16,7 @@ pytestmark = [pytest.mark.dds, pytest.mark.skipif(chromium_path() is None, reaso
 
 STATE = "JSON.stringify(window.__twin ? {counts: __twin.counts, plots: __twin.plots, errors: __twin.errors, " \
         "lost: __twin.lostSamples, latency: __twin.latency.length, clock: __twin.clock.length, " \
-        "uplot: typeof uPlot, badges: document.querySelectorAll('#zones .badge').length} : null)"
+        "uplot: typeof uPlot, badges: document.querySelectorAll('#zones .badge').length, scales: __twin.scales} : null)"
 
 
 def ready(state: dict[str, Any] | None) -> bool:
@@ -65,3 +65,19 @@ def test_page_shows_live_data(live_dashboard: LiveDashboard, tmp_path: Path) -> 
     assert plots["acc"] > 500 and plots["spec"] == 2001 and plots["rms"] > 5 and plots["waterfall"] >= 1, plots
     assert state["clock"] > 10 and state["badges"] >= 6
     assert shot.stat().st_size > 20_000  # a picture with content, not a blank page
+    for plot in ("acc", "rms", "vel"):
+        check_axes_per_unit(state["scales"][plot], plot, sized=plot == "acc")
+
+
+def check_axes_per_unit(note: dict[str, Any], plot: str, sized: bool) -> None:
+    """head.alpha (rad/s^2, mrad/s) has its own y scale; the linear channels share one, which holds their data
+    and (`sized`: the accelerations, signed around 0) is no wider than 4 x their span: no rad/s^2 range."""
+    series = note["series"]
+    linear = {name: scale for name, scale in series.items() if not name.endswith(".alpha")}
+    assert "head.alpha" in series and len(linear) >= 6, series
+    assert len(set(linear.values())) == 1 and series["head.alpha"] not in linear.values(), (plot, series)
+    for scale, (lo, hi) in note["data"].items():
+        low, high = note["range"][scale]
+        assert low <= lo <= hi <= high, (plot, scale, note)
+        if sized:
+            assert high - low <= 4 * max(hi - lo, 1e-12), (plot, scale, note)  # the data's (+ uPlot's rounding)

@@ -7,8 +7,8 @@
   const ns = cfg.namespace.replace(/\/$/, "");
   const T = { acc: ns + "/acceleration", cond: ns + "/condition", spec: ns + "/spectrum", diag: "/diagnostics",
     status: ns + "/dashboard/status" };
-  const twin = window.__twin = { counts: {}, latency: [], clock: [], lostSamples: 0, plots: {}, errors: [],
-    connected: false };
+  const twin = window.__twin = { counts: {}, latency: [], clock: [], lostSamples: 0, plots: {}, scales: {},
+    errors: [], connected: false };
   const ACC_SECONDS = 2, TREND_SECONDS = 120, WATERFALL_ROWS = 60;
   const $ = (id) => document.getElementById(id);
   const nowMs = () => performance.timeOrigin + performance.now();
@@ -16,14 +16,39 @@
 
   // ------------------------------------------------------------------ plots
   const palette = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e"];
+  // opts.units: one unit per series; each unit gets its own y scale and axis (the first on the left, the
+  // others on the right), so head.alpha (rad/s², ±400) never sets the range of the m/s² channels.
   function makePlot(el, title, names, opts = {}) {
     const width = Math.max(el.clientWidth - 10, 300);
-    const series = [{ label: opts.xlabel || "t (s)" }, ...names.map((n, i) => ({ label: n, stroke: palette[i % 7], width: 1 }))];
-    const plot = new uPlot({ width, height: opts.height || 220, series, scales: { x: { time: false }, y: opts.y || {} },
-      axes: [{}, { size: 60 }], legend: { live: false } }, [[], ...names.map(() => [])], el);
+    const units = opts.units || names.map(() => "y");
+    const keys = [...new Set(units)];
+    const scaleOf = (u) => (keys.length > 1 ? u : "y");
+    const series = [{ label: opts.xlabel || "t (s)" },
+      ...names.map((n, i) => ({ label: keys.length > 1 ? `${n} (${units[i]})` : n, stroke: palette[i % 7], width: 1, scale: scaleOf(units[i]) }))];
+    const scales = { x: { time: false } };
+    keys.forEach((u) => { scales[scaleOf(u)] = { ...(opts.y || {}) }; });
+    const axes = [{}, ...keys.map((u, k) => ({ scale: scaleOf(u), size: 60, side: k === 0 ? 3 : 1,
+      label: keys.length > 1 ? u : undefined, grid: { show: k === 0 } }))];
     twin.plots[title] = 0;
-    return plot;
+    twin.scales[title] = { series: Object.fromEntries(names.map((n, i) => [n, scaleOf(units[i])])), range: {}, data: {} };
+    const hooks = { draw: [(u) => noteScales(u, title)] };  // after a draw: the scales of the data drawn
+    return new uPlot({ width, height: opts.height || 220, series, scales, axes, hooks, legend: { live: false } },
+      [[], ...names.map(() => [])], el);
   }
+  // what each y scale of a plot spans, and the data on it (window.__twin.scales, for the page test)
+  function noteScales(plot, title) {
+    const note = twin.scales[title];
+    note.data = {};
+    plot.series.forEach((s, i) => {
+      if (i === 0) return;
+      const finite = plot.data[i].filter((v) => v != null && isFinite(v));
+      if (!finite.length) return;
+      const [lo, hi] = note.data[s.scale] || [Infinity, -Infinity];
+      note.data[s.scale] = [Math.min(lo, ...finite), Math.max(hi, ...finite)];
+    });
+    for (const key of new Set(Object.values(note.series))) note.range[key] = [plot.scales[key].min, plot.scales[key].max];
+  }
+  const VELOCITY_UNIT = { "m/s^2": "mm/s", "rad/s^2": "mrad/s" };
   let channels = null, accPlot = null, rmsPlot = null, velPlot = null, specPlot = null;
   const acc = { t: [], y: [] };
   const trend = { t: [], rms: [], vel: [] };
@@ -34,11 +59,12 @@
 
   function setupChannels(chs) {
     channels = chs.map((c) => c.name);
+    const units = chs.map((c) => c.unit);
     acc.y = channels.map(() => []);
     trend.rms = channels.map(() => []); trend.vel = channels.map(() => []);
-    accPlot = makePlot($("plot-acc"), "acc", channels, { height: 260 });
-    rmsPlot = makePlot($("plot-rms"), "rms", channels);
-    velPlot = makePlot($("plot-vel"), "vel", channels);
+    accPlot = makePlot($("plot-acc"), "acc", channels, { height: 260, units });
+    rmsPlot = makePlot($("plot-rms"), "rms", channels, { units });
+    velPlot = makePlot($("plot-vel"), "vel", channels, { units: units.map((u) => VELOCITY_UNIT[u] || u) });
     specPlot = makePlot($("plot-spec"), "spec", ["PSD (dB)"], { xlabel: "f (Hz)" });
     const sel = $("spec-channel");
     channels.forEach((n) => { const o = document.createElement("option"); o.value = o.textContent = n; sel.appendChild(o); });
@@ -125,7 +151,10 @@
   // ------------------------------------------------------------------ redraw, throttled
   function redraw() {
     if (accPlot && acc.t.length) { accPlot.setData([acc.t, ...acc.y]); twin.plots.acc = acc.t.length; }
-    if (rmsPlot && trend.t.length) { rmsPlot.setData([trend.t, ...trend.rms]); velPlot.setData([trend.t, ...trend.vel]); twin.plots.rms = twin.plots.vel = trend.t.length; }
+    if (rmsPlot && trend.t.length) {
+      rmsPlot.setData([trend.t, ...trend.rms]); velPlot.setData([trend.t, ...trend.vel]);
+      twin.plots.rms = twin.plots.vel = trend.t.length;
+    }
     const z = $("zones"); z.innerHTML = "";
     for (const [name, v] of Object.entries(zones)) {
       const b = document.createElement("span");
