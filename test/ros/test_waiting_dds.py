@@ -16,6 +16,7 @@ import pytest
 from roadheader_twin.ros.common import WAIT_POLL_S
 
 pytestmark = pytest.mark.dds
+MAX_WAKEUPS_PER_S = 6 / WAIT_POLL_S  # 24: three times what the two pollers give, an eighth of the old polling
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -33,8 +34,9 @@ def _summary(path: Path) -> dict[str, Any] | None:
 
 @pytest.mark.parametrize("node", ["rotor_simulator", "load_generator"])
 def test_a_node_waiting_for_its_readers_sleeps(tmp_path: Path, node: str) -> None:
-    """Alone on its domain, the node waits for ever (wait_timeout 0); over >= 4 s of that wait its spin loop
-    ran at most ~2 x 1 / WAIT_POLL_S times a second (the 10 ms polling it replaced: >= 100)."""
+    """Alone on its domain, the node waits for ever (wait_timeout 0); over >= 3.5 s of that wait its spin loop
+    ran at most MAX_WAKEUPS_PER_S times a second: two WAIT_POLL_S pollers (the loop's timeout, the node's
+    timer) give 8, measured 8-9; the 10 ms polling it replaced gave >= 200 (10 ms timer + 10 ms timeout)."""
     summary = tmp_path / f"{node}.json"
     args = pipeline_helpers.node_args(node, {"summary_file": str(summary)})
     proc = dds_helpers.spawn_node_process(args, pipeline_helpers.node_env(dds_helpers.private_domain_id()))
@@ -52,4 +54,4 @@ def test_a_node_waiting_for_its_readers_sleeps(tmp_path: Path, node: str) -> Non
     seconds = last["wall_end"] - first["wall_end"]
     assert seconds >= 3.5  # heartbeats every 0.5 s (a loaded machine may delay one)
     rate = (last["spin_wakeups"] - first["spin_wakeups"]) / seconds
-    assert 0 < rate <= 2.5 / WAIT_POLL_S, f"{rate:.1f} wake-ups per second while waiting"
+    assert 0 < rate <= MAX_WAKEUPS_PER_S, f"{rate:.1f} wake-ups per second while waiting"
