@@ -39,6 +39,11 @@ def _interfaces() -> None:
         ("rotor_simulator", ["--params-file"], "bad ROS arguments: Couldn't parse trailing --params-file flag"),
         ("load_generator", ["-p", "sede:=5"], "parameter sede = 5: not a parameter of load_generator"),
         ("virtual_accelerometer", ["-p", "clok_rate:=50.0"], "clok_rate = 50.0: not a parameter of virtual_acc"),
+        # keys other twin nodes declare (shared params files) are left alone: only `sede` is named
+        ("player", ["-p", "bag:=bags/fp6_sample", "-p", "clock_rate:=50.0", "-p", "window_s:=2.0", "-p", "seed:=3",
+                    "-p", "sede:=1"], "parameter sede = 1: not a parameter of player nor of any other twin node ("),
+        ("recorder", ["-p", "out_dir:=/tmp/x", "-p", "faults:=['faults.unbalance.mass_eccentricity=5']",
+                      "-p", "sede:=1"], "parameter sede = 1: not a parameter of recorder nor of any other twin node ("),
         ("recorder", ["-p", "out_dir:=/tmp/x", "-p", "flush_period_s:=0.0"], "flush_period_s = 0.0: expected a numb"),
         ("player", ["-p", "bag:=bags/fp6_sample", "-p", "rate:=.nan"], "parameter rate = nan: expected a finite"),
         ("player", ["-p", "bag:=bags/fp6_sample", "-p", "clock_rate_hz:=0"], "clock_rate_hz = 0.0: expected a num"),
