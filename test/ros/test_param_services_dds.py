@@ -178,3 +178,22 @@ def test_monitor_parameters_keep_their_types_through_sets() -> None:
             assert proc.poll() is None
         finally:
             peer.close()
+
+
+def test_a_dump_of_the_monitor_starts_it_again(tmp_path: Path) -> None:
+    """The monitor started with integers for doubles (-p trip_mm_s:=60, -p band_edges_hz:=[2, 20, 200]) dumps
+    them as doubles, and its dump starts a second monitor with the same parameters."""
+    domain = dds_helpers.private_domain_id()
+    given = ["-p", "trip_mm_s:=60", "-p", "band_edges_hz:=[2, 20, 200]", "-p", "clock_rate:=50.0"]
+    with node_process("monitor", given, domain) as first:
+        before = peer_dump(domain, MONITOR)
+        assert first.poll() is None, "the monitor exited"
+    assert before["trip_mm_s"] == 60.0 and isinstance(before["trip_mm_s"], float)
+    assert before["band_edges_hz"] == [2.0, 20.0, 200.0] and all(isinstance(v, float) for v in before["band_edges_hz"])
+    assert "clock_rate" not in before  # the rotor's: left alone
+    dumped = tmp_path / "monitor.yaml"
+    dumped.write_text(yaml.dump(dump_document(MONITOR, before), default_flow_style=False))
+    with node_process("monitor", ["--params-file", str(dumped)], domain) as second:
+        after = peer_dump(domain, MONITOR)
+        assert second.poll() is None, "the monitor started from the dump exited"
+    assert after == before
