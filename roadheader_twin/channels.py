@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.errors import ConfigError
-from roadheader_twin.model.dofs import PHIH, SHELL_DOF_NAMES, X1, X2, XH, Y1, Y2, YH, dof_set
+from roadheader_twin.model.dofs import SHELL_DOF_NAMES, dof_set
 
 if TYPE_CHECKING:
     from roadheader_twin.config import SensorPointConfig, TwinConfig
@@ -67,21 +67,8 @@ class Spectrum:
 
 
 
-# The base configuration's seven channels on the rotor (config/xtr260.yaml sensor_points, S-P2): name ->
-# (point, direction, unit, index into the DOF vector, model.dofs), for code that has no configuration at hand
-# (e.g. naming an imported channel). A run's channels are `sensor_channels(config)`.
-# MODEL.md conventions: +x swing direction, +y up.
-ACCELERATION_CHANNELS: dict[str, tuple[str, str, str, int]] = {
-    "head.ax": ("head", "+X", "m/s^2", XH),
-    "head.ay": ("head", "+Y", "m/s^2", YH),
-    "spindle2.ax": ("spindle2", "+X", "m/s^2", X2),
-    "spindle2.ay": ("spindle2", "+Y", "m/s^2", Y2),
-    "spindle1.ax": ("spindle1", "+X", "m/s^2", X1),
-    "spindle1.ay": ("spindle1", "+Y", "m/s^2", Y1),
-    "head.alpha": ("head", "+RZ", "rad/s^2", PHIH),
-}
-
-
+# MODEL.md conventions: +x swing direction, +y up. A run's channels are `sensor_channels(config)`: the
+# configuration's sensor points are the only list of channels (S-P1, S-P2).
 AXIS_DIRECTIONS = {"ax": "+X", "ay": "+Y", "az": "+Z", "alpha": "+RZ"}
 ACCELERATION_UNITS = {"m": "m/s^2", "rad": "rad/s^2"}
 SHELL_AXIS_DOF = {"+X": SHELL_DOF_NAMES[0], "+Y": SHELL_DOF_NAMES[1]}
@@ -148,9 +135,3 @@ def sensor_channels(config: TwinConfig) -> tuple[SensorChannel, ...]:
         out.append(SensorChannel(point.name, point.point, direction, ACCELERATION_UNITS[units.pop()], index,
                                  tuple(w for _, w in terms)))
     return tuple(out)
-
-
-DEFAULT_SENSOR_CHANNELS = tuple(
-    SensorChannel(name, point, direction, unit, (dof,), (1.0,))
-    for name, (point, direction, unit, dof) in ACCELERATION_CHANNELS.items()
-)  # the base configuration's channels (a test checks they are sensor_channels of config/xtr260.yaml)

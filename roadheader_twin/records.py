@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.blocks import StateBlock
-from roadheader_twin.channels import DEFAULT_SENSOR_CHANNELS, Channel, SensorChannel
+from roadheader_twin.channels import Channel, SensorChannel
 from roadheader_twin.model.dofs import XH, YH
 
 BoolArray = npt.NDArray[np.bool_]
@@ -24,11 +24,11 @@ def analysed_window(state: StateBlock, warmup: float) -> tuple[BoolArray, float]
 
 
 def acceleration_channels(
-    state: StateBlock, warmup: float, sensors: tuple[SensorChannel, ...] = DEFAULT_SENSOR_CHANNELS
+    state: StateBlock, warmup: float, sensors: tuple[SensorChannel, ...]
 ) -> list[Channel]:
     """The analysed acceleration channels (warm-up removed) at the rotor's output rate.
 
-    sensors: the run's sensor points (channels.sensor_channels(config)); by default the base seven."""
+    sensors: the run's sensor points, channels.sensor_channels(config)."""
     keep, start = analysed_window(state, warmup)
     qdd = state.qdd[keep]
     return [

@@ -19,7 +19,7 @@ import numpy.typing as npt
 from scipy.signal import butter, sosfilt, sosfilt_zi
 
 from roadheader_twin.blocks import SensorBlock, SensorChannelInfo, StateBlock
-from roadheader_twin.channels import DEFAULT_SENSOR_CHANNELS, SensorChannel
+from roadheader_twin.channels import SensorChannel
 from roadheader_twin.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -73,11 +73,9 @@ class VirtualAccelerometer:
         config: SensorConfig,
         seed: int,
         input_period: float,
-        channels: tuple[SensorChannel, ...] | None = None,
+        channels: tuple[SensorChannel, ...],
     ) -> None:
-        """channels: the run's sensor points (channels.sensor_channels(config)); by default the base seven."""
-        if channels is None:
-            channels = DEFAULT_SENSOR_CHANNELS
+        """channels: the run's sensor points, channels.sensor_channels(config) (the only source, S-P1)."""
         self.config = config
         self.sample_rate = config.sample_rate
         self.block_size = config.block_size

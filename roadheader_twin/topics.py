@@ -1,41 +1,172 @@
-"""Topic names and message type names of the twin: one place, used by nodes, bags and tests.
+"""The twin's topics: one table (SPECS) of name, message type, QoS kind, publisher and rate per topic, from which
+the nodes' publishers (ros/common.py, ros/qos.py), the recorder and the bag writer (io/bag/topics.py) and the
+topic tables of README.md and docs/ros.md (`io.bag.topics.topic_table()`, checked by a test) are derived.
 
 The nodes run in the namespace NAMESPACE (/roadheader) by default and use relative topic names
 (`relative()`), so `--ros-args -r __ns:=/twin2` moves a whole twin and two twins can share a ROS domain.
 /clock is global, as ROS requires. Bags keep the canonical names below (/roadheader/...) whatever namespace
 a twin ran in (the recorder maps its namespace onto NAMESPACE, the player back onto its own), so every bag
-reads the same.
+reads the same. `topic_name(spec, namespace)` names a topic in another namespace, e.g. a second twin as the
+machine emulator in MACHINE_NAMESPACE (/machine).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 MSG_PACKAGE = "roadheader_twin_msgs"
 NAMESPACE = "/roadheader"  # default namespace of the twin's nodes
+MACHINE_NAMESPACE = "/machine"  # namespace of the machine's own data (telemetry, its accelerations)
+KINDS = ("block", "stream", "mirror", "clock", "event")  # QoS kinds (ros/qos.py, io/bag/topics.py)
 
-CUTTING_LOAD = "/roadheader/cutting_load"  # roadheader_twin_msgs/msg/CuttingLoad (blocks)
-CUTTING_LOAD_WRENCH = "/roadheader/cutting_load/wrench"  # geometry_msgs/msg/WrenchStamped (mirror)
-ROTOR_STATE = "/roadheader/rotor_state"  # roadheader_twin_msgs/msg/RotorState (blocks)
-ACCELERATION = "/roadheader/acceleration"  # roadheader_twin_msgs/msg/AccelerationBlock
-IMU_PREFIX = "/roadheader/imu/"  # + point: sensor_msgs/msg/Imu at a dashboard rate
-CLOCK = "/clock"  # rosgraph_msgs/msg/Clock (sim time), global
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One topic of the twin: the only place its name, type, QoS kind and rate are written.
+
+    relative: the name in the twin's namespace ("cutting_load"), or an absolute name ("/clock",
+    "/diagnostics", "/machine/state") that no namespace moves; "imu/{point}" stands for one topic per sensor
+    point. type: the ROS message type name. kind: the QoS kind (KINDS): block and event reliable, stream and
+    mirror best effort (sensor data), clock reliable keep last 1 (paced mode); every kind reliable keep-all in
+    fast mode; an event topic carries rare messages and waits for no reader at start-up. publisher: the node
+    (or command) that publishes it; rate: what the docs say about its rate. recorded: part of the twin's
+    default recording (the recorder subscribes before any producer exists)."""
+
+    relative: str
+    type: str
+    kind: str
+    publisher: str
+    rate: str
+    recorded: bool = True
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"topic {self.relative}: unknown QoS kind {self.kind!r}")
+
+    @property
+    def is_global(self) -> bool:
+        """True for an absolute name, which no namespace moves."""
+        return self.relative.startswith("/")
+
+    @property
+    def name(self) -> str:
+        """The canonical name (in NAMESPACE), as bags keep it."""
+        return topic_name(self)
+
+    @property
+    def waits_for_readers(self) -> bool:
+        """False for an event topic: its publisher starts without waiting for readers."""
+        return self.kind != "event"
+
+
+def topic_name(spec: TopicSpec, namespace: str = NAMESPACE) -> str:
+    """The full name of a topic in `namespace` (/machine/cutting_load); an absolute name stays as it is."""
+    if spec.is_global:
+        return spec.relative
+    return f"{namespace.rstrip('/')}/{spec.relative}"
+
+
+_ROTOR = "rotor_simulator"
+_ACCEL = "virtual_accelerometer"
+SPECS: tuple[TopicSpec, ...] = (
+    TopicSpec("cutting_load", f"{MSG_PACKAGE}/msg/CuttingLoad", "block", "load_generator",
+              "10 Hz of sim time (400 × 0.25 ms per block)"),
+    TopicSpec("cutting_load/wrench", "geometry_msgs/msg/WrenchStamped", "mirror", "load_generator",
+              "50 Hz (`wrench_rate`), sent with each block"),
+    TopicSpec("rotor_state", f"{MSG_PACKAGE}/msg/RotorState", "block", _ROTOR,
+              "one per CuttingLoad (1000 states at 10 kHz)"),
+    TopicSpec("acceleration", f"{MSG_PACKAGE}/msg/AccelerationBlock", "stream", _ACCEL,
+              "16 Hz (one row per channel × 128 samples at 2048 Hz)"),
+    TopicSpec("imu/{point}", "sensor_msgs/msg/Imu", "mirror", _ACCEL,
+              "one topic per sensor point (head, spindle2, spindle1 by default), 50 Hz (`config.sensor.imu_rate`)"),
+    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "clock", _ROTOR, "100 Hz of sim time (`clock_rate`)"),
+    TopicSpec("fault_events", "std_msgs/msg/String", "event", _ROTOR,
+              "one JSON message per live fault switch (docs/faults.md)"),
+    TopicSpec("condition", f"{MSG_PACKAGE}/msg/ConditionIndicators", "block", "monitor",
+              "one per channel and AccelerationBlock"),
+    TopicSpec("spectrum", f"{MSG_PACKAGE}/msg/Spectrum", "block", "monitor", "one per channel per s of sim time"),
+    TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "block", "monitor",
+              "1 Hz wall + each level change"),
+    TopicSpec("operating_point", f"{MSG_PACKAGE}/msg/OperatingPoint", "event", "a user or the telemetry follower",
+              "requests: a new operating point, applied at the next block boundary"),
+    TopicSpec("operating_point/applied", f"{MSG_PACKAGE}/msg/OperatingPoint", "event", "load_generator",
+              "one event per request (applied or refused), stamped in sim time"),
+    TopicSpec("estimated_load", f"{MSG_PACKAGE}/msg/LoadEstimate", "block", "load_estimator",
+              "one per AccelerationBlock: head force with its covariance"),
+    TopicSpec("estimated_load/wrench", "geometry_msgs/msg/WrenchStamped", "mirror", "load_estimator",
+              "the estimated head force as a wrench, with each estimate"),
+    TopicSpec("estimated_bearing_load", f"{MSG_PACKAGE}/msg/BearingLoadEstimate", "block", "load_estimator",
+              "one per AccelerationBlock: bearing forces with their covariance"),
+    TopicSpec("rock_estimate", f"{MSG_PACKAGE}/msg/RockEstimate", "block", "load_estimator",
+              "rock strength f with its uncertainty and class probabilities"),
+    TopicSpec("bearing_life", f"{MSG_PACKAGE}/msg/BearingLife", "block", "load_estimator",
+              "ISO 281 life per bearing from the estimated loads"),
+    TopicSpec(f"{MACHINE_NAMESPACE}/state", f"{MSG_PACKAGE}/msg/MachineState", "block", "telemetry bridge",
+              "the machine controller's state at its own rate", recorded=False),
+)
+BY_RELATIVE: dict[str, TopicSpec] = {spec.relative: spec for spec in SPECS}
+IMU_SPEC = BY_RELATIVE["imu/{point}"]
+
+
+def spec(relative: str) -> TopicSpec:
+    """The spec of a topic by its relative (or absolute) name; "imu/head" gives the Imu spec."""
+    if relative in BY_RELATIVE:
+        return BY_RELATIVE[relative]
+    if relative.startswith("imu/") and len(relative) > len("imu/"):
+        return IMU_SPEC
+    raise KeyError(f"{relative!r} is not a topic of the twin")
+
+
+def spec_of(topic: str) -> TopicSpec | None:
+    """The spec of a canonical topic name (/roadheader/cutting_load, /clock, /roadheader/imu/head), or None."""
+    try:
+        return spec(relative(topic))
+    except KeyError:
+        return None
+
+
+def _canonical(relative_name: str) -> str:
+    return topic_name(spec(relative_name))
+
+
+CUTTING_LOAD = _canonical("cutting_load")
+CUTTING_LOAD_WRENCH = _canonical("cutting_load/wrench")
+ROTOR_STATE = _canonical("rotor_state")
+ACCELERATION = _canonical("acceleration")
+IMU_PREFIX = f"{NAMESPACE}/imu/"  # + point: sensor_msgs/msg/Imu at a dashboard rate
+CLOCK = _canonical("/clock")
 HANDSHAKE = "handshake"  # std_msgs/msg/String, relative: start-up confirmations (ros/handshake.py), not recorded
-# The monitor node's outputs (relative names "condition", "spectrum" in the twin's namespace; /diagnostics is global).
-CONDITION = "/roadheader/condition"  # roadheader_twin_msgs/msg/ConditionIndicators, one per channel and block
-SPECTRUM = "/roadheader/spectrum"  # roadheader_twin_msgs/msg/Spectrum, one per channel every second
-DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, one status per channel
-FAULT_EVENTS = "/roadheader/fault_events"  # std_msgs/msg/String, JSON: a fault switched live (docs/faults.md)
+CONDITION = _canonical("condition")
+SPECTRUM = _canonical("spectrum")
+DIAGNOSTICS = _canonical("/diagnostics")
+FAULT_EVENTS = _canonical("fault_events")
+OPERATING_POINT = _canonical("operating_point")
+OPERATING_POINT_APPLIED = _canonical("operating_point/applied")
+ESTIMATED_LOAD = _canonical("estimated_load")
+ESTIMATED_LOAD_WRENCH = _canonical("estimated_load/wrench")
+ESTIMATED_BEARING_LOAD = _canonical("estimated_bearing_load")
+ROCK_ESTIMATE = _canonical("rock_estimate")
+BEARING_LIFE = _canonical("bearing_life")
+MACHINE_STATE = _canonical(f"{MACHINE_NAMESPACE}/state")
+MACHINE_ACCELERATION = topic_name(spec("acceleration"), MACHINE_NAMESPACE)  # the machine's, as a twin in /machine
 
-CUTTING_LOAD_TYPE = f"{MSG_PACKAGE}/msg/CuttingLoad"
-ROTOR_STATE_TYPE = f"{MSG_PACKAGE}/msg/RotorState"
-ACCELERATION_TYPE = f"{MSG_PACKAGE}/msg/AccelerationBlock"
+CUTTING_LOAD_TYPE = spec("cutting_load").type
+ROTOR_STATE_TYPE = spec("rotor_state").type
+ACCELERATION_TYPE = spec("acceleration").type
 CHANNEL_INFO_TYPE = f"{MSG_PACKAGE}/msg/ChannelInfo"
-WRENCH_TYPE = "geometry_msgs/msg/WrenchStamped"
-IMU_TYPE = "sensor_msgs/msg/Imu"
-CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
-CONDITION_TYPE = f"{MSG_PACKAGE}/msg/ConditionIndicators"
-SPECTRUM_TYPE = f"{MSG_PACKAGE}/msg/Spectrum"
-DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
-FAULT_EVENTS_TYPE = "std_msgs/msg/String"
+WRENCH_TYPE = spec("cutting_load/wrench").type
+IMU_TYPE = IMU_SPEC.type
+CLOCK_TYPE = spec("/clock").type
+CONDITION_TYPE = spec("condition").type
+SPECTRUM_TYPE = spec("spectrum").type
+DIAGNOSTICS_TYPE = spec("/diagnostics").type
+FAULT_EVENTS_TYPE = spec("fault_events").type
+OPERATING_POINT_TYPE = spec("operating_point").type
+LOAD_ESTIMATE_TYPE = spec("estimated_load").type
+BEARING_LOAD_ESTIMATE_TYPE = spec("estimated_bearing_load").type
+ROCK_ESTIMATE_TYPE = spec("rock_estimate").type
+BEARING_LIFE_TYPE = spec("bearing_life").type
+MACHINE_STATE_TYPE = spec(f"{MACHINE_NAMESPACE}/state").type
 
 # REP 103 frame ids of the mount points (x forward along the swing direction, y up, z = x cross y).
 FRAME_IDS = {

@@ -10,10 +10,12 @@ import pytest
 from scipy.signal import sosfreqz
 
 from roadheader_twin.blocks import StateBlock
+from roadheader_twin.channels import sensor_channels
 from roadheader_twin.config import load_config
 from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
 
 PERIOD = 1e-4  # s, the rotor's output interval (A-N7)
+CHANNELS = sensor_channels(load_config("fp6"))
 
 
 def states_with(signal: np.ndarray, dof: int = 6, first: int = 0) -> StateBlock:
@@ -35,7 +37,7 @@ def run(sensor: VirtualAccelerometer, signal: np.ndarray, chunk: int) -> np.ndar
 
 def test_sine_is_sampled_at_2048_hz_with_the_filter_gain() -> None:
     config = load_config("fp6", ["sensor.noise_density=0"]).sensor
-    sensor = VirtualAccelerometer(config, seed=1, input_period=PERIOD)
+    sensor = VirtualAccelerometer(config, seed=1, input_period=PERIOD, channels=CHANNELS)
     t = np.arange(20000) * PERIOD
     f = 120.0
     data = run(sensor, 10.0 * np.sin(2 * math.pi * f * t), 1000)
@@ -56,14 +58,14 @@ def test_feeding_in_any_chunks_gives_the_same_samples() -> None:
     config = load_config("fp6").sensor
     rng = np.random.default_rng(2)
     signal = rng.standard_normal(12345)
-    a = run(VirtualAccelerometer(config, seed=5, input_period=PERIOD), signal, 1000)
-    b = run(VirtualAccelerometer(config, seed=5, input_period=PERIOD), signal, 333)
+    a = run(VirtualAccelerometer(config, seed=5, input_period=PERIOD, channels=CHANNELS), signal, 1000)
+    b = run(VirtualAccelerometer(config, seed=5, input_period=PERIOD, channels=CHANNELS), signal, 333)
     assert np.array_equal(a, b)
 
 
 def test_noise_has_the_configured_density() -> None:
     config = load_config("fp6", ["sensor.noise_density=0.01"]).sensor
-    data = run(VirtualAccelerometer(config, seed=9, input_period=PERIOD), np.zeros(200_000), 5000)
+    data = run(VirtualAccelerometer(config, seed=9, input_period=PERIOD, channels=CHANNELS), np.zeros(200_000), 5000)
     sigma = 0.01 * math.sqrt(2048 / 2)
     n = data.size
     # the sample standard deviation of n Gaussian samples has a relative standard error 1/sqrt(2n)
@@ -71,7 +73,7 @@ def test_noise_has_the_configured_density() -> None:
 
 
 def test_channel_table() -> None:
-    sensor = VirtualAccelerometer(load_config("fp6").sensor, seed=1, input_period=PERIOD)
+    sensor = VirtualAccelerometer(load_config("fp6").sensor, seed=1, input_period=PERIOD, channels=CHANNELS)
     names = [c.name for c in sensor.channels]
     assert names == ["head.ax", "head.ay", "spindle2.ax", "spindle2.ay", "spindle1.ax", "spindle1.ay",
                      "head.alpha"]
@@ -89,6 +91,8 @@ def test_a_rate_the_chain_cannot_do_is_a_config_error_naming_the_key() -> None:
     low, high = sensor_rate_limits(config)
     assert low == 0.0 and high == pytest.approx(1.0 / PERIOD)  # 1/(dt * output_every) = 10 kHz (A-N7)
     with pytest.raises(SensorRateError) as caught:
-        VirtualAccelerometer(config.sensor, seed=1, input_period=PERIOD)
+        VirtualAccelerometer(config.sensor, seed=1, input_period=PERIOD, channels=CHANNELS)
     assert isinstance(caught.value, ConfigError) and "sensor.sample_rate = 100000 Hz" in str(caught.value)
-    VirtualAccelerometer(load_config("fp6", ["sensor.sample_rate=1e4"]).sensor, seed=1, input_period=PERIOD)
+    VirtualAccelerometer(
+        load_config("fp6", ["sensor.sample_rate=1e4"]).sensor, seed=1, input_period=PERIOD, channels=CHANNELS
+    )

@@ -10,7 +10,7 @@ import pytest
 import pyuff
 
 from roadheader_twin.blocks import StateBlock
-from roadheader_twin.channels import DEFAULT_SENSOR_CHANNELS, cantilever_shape, sensor_channels
+from roadheader_twin.channels import cantilever_shape, sensor_channels
 from roadheader_twin.cli import main
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ConfigError
@@ -18,8 +18,9 @@ from roadheader_twin.records import acceleration_channels
 
 
 def test_base_configuration_gives_the_seven_channels() -> None:
-    assert sensor_channels(load_config("fp6")) == DEFAULT_SENSOR_CHANNELS
-    assert [c.name for c in DEFAULT_SENSOR_CHANNELS] == [
+    channels = sensor_channels(load_config("fp6"))
+    assert all(len(c.dofs) == 1 and c.weights == (1.0,) for c in channels)  # each a DOF's column (S-P2)
+    assert [c.name for c in channels] == [
         "head.ax", "head.ay", "spindle2.ax", "spindle2.ay", "spindle1.ax", "spindle1.ay", "head.alpha"]
 
 

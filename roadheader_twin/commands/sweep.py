@@ -52,12 +52,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         f"{counts['total']} runs: {counts['ok']} ok, {counts['diverged']} diverged, {counts['failed']} failed "
         f"({outcome.computed} computed now, {outcome.reused} reused) in {outcome.wall_s:.1f} s -> {out}"
     )
-    for point in outcome.summary["points"][:10]:
-        head = point["channels"]["head.ax"]["rms"]
+    for point in outcome.summary["points"][:10] if design.channels else []:
+        first = design.channels[0]
+        head = point["channels"][first.name]["rms"]
         where = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in point["params"].items())
         if head["n"]:
             sem = f" ± {head['sem']:.3f}" if head["sem"] is not None else ""
-            print(f"  {where or 'all runs'}: head.ax rms {head['mean']:.3f}{sem} m/s^2 (n = {head['n']})")
+            print(f"  {where or 'all runs'}: {first.name} rms {head['mean']:.3f}{sem} {first.unit} (n = {head['n']})")
     if outcome.failed:
         print(
             f"roadheader-twin: error: {outcome.failed} runs failed (status/reason in {out / 'runs.csv'}); "

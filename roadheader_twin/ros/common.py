@@ -50,6 +50,7 @@ from rclpy.qos import ReliabilityPolicy
 from roadheader_twin import topics
 from roadheader_twin.errors import TwinError
 from roadheader_twin.ros import qos
+from roadheader_twin.ros.bag_qos import message_class
 from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.entry import StopSignals, guarded, init_ros
 from roadheader_twin.ros.handshake import Handshake
@@ -107,16 +108,19 @@ class TwinNode(Node):
 
     # ----------------------------------------------------------------------------------------- outputs
 
-    def add_output(
-        self, topic: str, msg_type: type[Any], kind: str, pipeline_subscribers: int, *, stream: bool = True
-    ) -> Publisher[Any]:
-        """A publisher on the canonical `topic` (relative in this namespace) with the mode's QoS for `kind`;
-        `pipeline_subscribers` + extra readers must confirm it before use. An event topic (`stream=False`,
-        e.g. fault_events: rare messages long after start-up) waits for no reader."""
-        publisher = self.create_publisher(msg_type, topics.relative(topic), qos.profile(kind, self.fast))
+    def add_output(self, topic: str, pipeline_subscribers: int = 0) -> Publisher[Any]:
+        """A publisher on the canonical `topic` (relative in this namespace) with its type and the mode's QoS
+        from topics.SPECS; `pipeline_subscribers` + extra readers must confirm it before use. An event topic
+        (kind "event", e.g. fault_events: rare messages long after start-up) waits for no reader."""
+        spec = topics.spec_of(topic)
+        if spec is None:
+            raise KeyError(f"{topic!r} is not a topic of the twin (topics.SPECS)")
+        publisher = self.create_publisher(
+            message_class(spec.type), topics.relative(topic), qos.profile(spec.kind, self.fast)
+        )
         self._pubs[topic] = publisher
         self._resolved[topic] = publisher.topic_name
-        self._needed[topic] = pipeline_subscribers + self.settings.extra_subscribers if stream else 0
+        self._needed[topic] = pipeline_subscribers + self.settings.extra_subscribers if spec.waits_for_readers else 0
         self.counts[topic] = 0
         return publisher
 

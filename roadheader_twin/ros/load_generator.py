@@ -54,8 +54,8 @@ class LoadGeneratorNode(TwinNode):
         self.sent = 0  # CuttingLoad messages, the end-of-run marker included
         self.answered = 0  # RotorState messages seen
         self._paced_start: float | None = None
-        self.add_output(topics.CUTTING_LOAD, CuttingLoad, "block", 1)
-        self.add_output(topics.CUTTING_LOAD_WRENCH, WrenchStamped, "mirror", 0)
+        self.add_output(topics.CUTTING_LOAD, 1)
+        self.add_output(topics.CUTTING_LOAD_WRENCH)
         if self.fast:  # flow control: count the rotor's answers without deserialising them
             answers = self.create_subscription(
                 RotorState, topics.relative(topics.ROTOR_STATE), self._on_state, qos.profile("block", True), raw=True

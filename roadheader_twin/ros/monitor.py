@@ -52,8 +52,9 @@ from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.params import declare_settings
 
 NAME = "monitor"
-NAMESPACE = topics.CONDITION.rsplit("/", 1)[0]  # "/roadheader": the twin's default namespace
-ACCELERATION, ROTOR_STATE, CONDITION, SPECTRUM = "acceleration", "rotor_state", "condition", "spectrum"
+NAMESPACE = topics.NAMESPACE  # the twin's default namespace
+ACCELERATION, ROTOR_STATE, CONDITION, SPECTRUM = (
+    topics.relative(t) for t in (topics.ACCELERATION, topics.ROTOR_STATE, topics.CONDITION, topics.SPECTRUM))
 
 _BC, _CD = ZONE_TABLES[DEFAULT_TABLE][1:]
 # name -> (default, description with unit). All can be changed at run time.
@@ -148,10 +149,12 @@ class MonitorNode(Node):
         self.interrupted = False
         self.monitor = ConditionMonitor(settings_from(self.values, config.rotor.spline_teeth))
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        out_qos = qos.profile("block", self.settings.fast)
-        self.pub_condition = self.create_publisher(ConditionIndicators, CONDITION, out_qos)
-        self.pub_spectrum = self.create_publisher(Spectrum, SPECTRUM, out_qos)
-        self.pub_diagnostics = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, out_qos)
+        fast = self.settings.fast
+        self.pub_condition = self.create_publisher(
+            ConditionIndicators, CONDITION, qos.topic_profile(topics.CONDITION, fast))
+        self.pub_spectrum = self.create_publisher(Spectrum, SPECTRUM, qos.topic_profile(topics.SPECTRUM, fast))
+        self.pub_diagnostics = self.create_publisher(
+            DiagnosticArray, topics.DIAGNOSTICS, qos.topic_profile(topics.DIAGNOSTICS, fast))
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
         self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
         self.create_subscription(RotorState, ROTOR_STATE, self._on_rotor_state, in_qos)

@@ -1,11 +1,6 @@
-"""QoS of the twin's topics per timing mode: one table for the nodes, the bring-up and the docs.
-
-| kind   | topics                         | paced                          | fast                   |
-|--------|--------------------------------|--------------------------------|------------------------|
-| block  | CuttingLoad, RotorState        | reliable, keep last 10         | reliable, keep all     |
-| stream | AccelerationBlock              | best effort, keep last 5       | reliable, keep all     |
-| mirror | WrenchStamped, Imu             | best effort, keep last 5       | reliable, keep all     |
-| clock  | /clock                         | reliable, keep last 1          | reliable, keep all     |
+"""QoS of the twin's topics per timing mode, as rclpy profiles: each topic's kind is in topics.SPECS, each
+kind's paced QoS in io.bag.topics.PACED_QOS (block, event: reliable, keep last 10; stream, mirror: best effort,
+keep last 5; clock: reliable, keep last 1; fast mode: every kind reliable, keep all).
 
 All volatile. Paced mode offers what `io.bag.topics` records (a live twin: sensor-data QoS for the streams,
 reliable for the blocks the pipeline itself must not lose). Fast mode offers every topic reliable with
@@ -19,15 +14,9 @@ from __future__ import annotations
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos
 
-from roadheader_twin.io.bag.topics import CLOCK_QOS, RELIABLE_QOS, SENSOR_DATA_QOS
-
-KINDS = ("block", "stream", "mirror", "clock")
-_PACED: dict[str, Qos] = {
-    "block": RELIABLE_QOS,
-    "stream": SENSOR_DATA_QOS,
-    "mirror": SENSOR_DATA_QOS,
-    "clock": CLOCK_QOS,
-}
+from roadheader_twin import topics
+from roadheader_twin.io.bag.topics import PACED_QOS
+from roadheader_twin.topics import KINDS
 
 
 def from_rosbags(qos: Qos) -> QoSProfile:
@@ -54,7 +43,15 @@ def profile(kind: str, fast: bool) -> QoSProfile:
     """The QoS that publishers and the pipeline's own subscriptions of a topic kind use."""
     if kind not in KINDS:
         raise ValueError(f"unknown topic kind {kind!r}")
-    return keep_all_reliable() if fast else from_rosbags(_PACED[kind])
+    return keep_all_reliable() if fast else from_rosbags(PACED_QOS[kind])
+
+
+def topic_profile(topic: str, fast: bool) -> QoSProfile:
+    """The QoS of a canonical twin topic (topics.SPECS) in the timing mode; KeyError for an unknown topic."""
+    spec = topics.spec_of(topic)
+    if spec is None:
+        raise KeyError(f"{topic!r} is not a topic of the twin (topics.SPECS)")
+    return profile(spec.kind, fast)
 
 
 def describe(qos: QoSProfile) -> str:

@@ -58,17 +58,20 @@ from rclpy.subscription import MessageInfo, Subscription
 from rosbags.interfaces import Qos
 
 from roadheader_twin import topics as twin_topics
-from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.channels import sensor_channels
+from roadheader_twin.config import config_from_file, load_config
 from roadheader_twin.errors import BagError
 from roadheader_twin.io.bag.metadata import CONFIG_KEY
 from roadheader_twin.io.bag.topics import TWIN_TOPICS, twin_topic
 from roadheader_twin.io.bag.writer import BagWriter
+from roadheader_twin.io.wire.messages import point_axes
 from roadheader_twin.ros import bag_qos
 from roadheader_twin.ros.entry import StopSignals, guarded, init_ros, stderr_line
 from roadheader_twin.ros.handshake import Handshake
 from roadheader_twin.ros.params import refuse_undeclared
 
 NODE_NAME = "recorder"
+DEFAULT_CONDITION = "fp6"  # the configuration whose sensor points are waited for without a config_file
 READY_FILE = ".recorder_ready"
 LOG_TIMES = ("stamp", "receive")
 SWITCH_OVERLAP_S = 1.0  # s both subscriptions of a QoS switch stay alive (duplicates are dropped)
@@ -104,9 +107,15 @@ class RecentKeys:
         return True
 
 
-def default_topics() -> list[str]:
-    """Every topic the twin publishes: the block topics, mirrors, /clock and one Imu per sensor point."""
-    points = sorted({point for point, *_ in ACCELERATION_CHANNELS.values()})
+def imu_points(config_file: str = "") -> list[str]:
+    """The points with an Imu mirror in the run's configuration (a config.yaml; the fp6 condition without one):
+    the virtual accelerometer's channel set, so an added sensor point or the shell is waited for too."""
+    config = config_from_file(Path(config_file)) if config_file else load_config(DEFAULT_CONDITION)
+    return list(point_axes(sensor_channels(config)))
+
+
+def default_topics(points: Sequence[str]) -> list[str]:
+    """Every topic the twin records by default: TWIN_TOPICS (topics.SPECS) and one Imu per point."""
     return [*TWIN_TOPICS, *(twin_topics.imu_topic(p) for p in points)]
 
 
@@ -126,11 +135,12 @@ class RecorderOptions:
     drain_timeout_s: float = 4.0
 
 
-    def expected(self) -> list[str]:
-        """Topics the recorder waits for before it reports ready (explicit list, or all twin topics)."""
+    def expected(self, points: Sequence[str] = ()) -> list[str]:
+        """Topics the recorder waits for before it reports ready (explicit list, or all twin topics with an
+        Imu per one of `points`, imu_points())."""
         if self.topics:
             return list(dict.fromkeys(self.topics))
-        return [] if self.regex else default_topics()
+        return [] if self.regex else default_topics(points)
 
     def wants(self, topic: str, namespace: str = twin_topics.NAMESPACE) -> bool:
         """True if a topic seen on the graph (named in `namespace`) is to be recorded."""
@@ -232,7 +242,9 @@ class Recorder(Node):
         self._retiring: list[tuple[Subscription[Any], str, float]] = []
         self.ready = False
         self.handshake = Handshake(self)
-        for name in self.options.expected():
+        points = imu_points(self.options.config_file) if not (self.options.topics or self.options.regex) else []
+        self.expected = self.options.expected(points)
+        for name in self.expected:
             known = twin_topic(name)
             if known is not None:
                 self._subscribe(self.actual(name), known[0], bag_qos.adapted([known[1]], keep_all=True))
@@ -307,7 +319,7 @@ class Recorder(Node):
                 self._subscribe(topic, types[0], wanted)
             elif current[1].reliability != wanted.reliability or bag_qos.incompatible(current[1], offered):
                 self._resubscribe(topic, wanted)
-        if not self.ready and all(self.actual(t) in self.subscriptions_by_topic for t in self.options.expected()):
+        if not self.ready and all(self.actual(t) in self.subscriptions_by_topic for t in self.expected):
             self._signal_ready()
 
     def _signal_ready(self) -> None:

@@ -54,10 +54,10 @@ class RotorSimulatorNode(BlockStage):
         self._clock_start: float | None = None
         self._clock_done = False
         self._next_out = 0  # index of the next rotor output sample
-        self.add_output(topics.ROTOR_STATE, RotorState, "block", 2 if self.fast else 1)
-        self.add_output(topics.CLOCK, Clock, "clock", 0)
+        self.add_output(topics.ROTOR_STATE, 2 if self.fast else 1)
+        self.add_output(topics.CLOCK)
         self.fault_switch = FaultSwitch(self.integrator.config)
-        self.add_output(topics.FAULT_EVENTS, String, "block", 0, stream=False)
+        self.add_output(topics.FAULT_EVENTS)
         text = "faults.* overrides switched on at the next load block (docs/faults.md)"
         self.declare_parameter("faults", [""], ParameterDescriptor(description=text, dynamic_typing=True))
         self.add_on_set_parameters_callback(self._on_fault_request)

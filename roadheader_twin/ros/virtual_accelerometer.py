@@ -38,10 +38,10 @@ class VirtualAccelerometerNode(BlockStage):
         )
         self.imu_rate = config.sensor.imu_rate
         self.samples = 0  # per channel
-        self.add_output(topics.ACCELERATION, AccelerationBlock, "stream", 0)
+        self.add_output(topics.ACCELERATION)
         self.imu_topics = {point: topics.imu_topic(point) for point in point_axes(self.sensor.channels)}
         for topic in self.imu_topics.values():
-            self.add_output(topic, Imu, "mirror", 0)
+            self.add_output(topic)
 
     def check_first(self, block: StateBlock) -> None:
         """A run in progress (a restarted accelerometer): join it at the block's first sample."""

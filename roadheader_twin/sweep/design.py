@@ -30,6 +30,7 @@ from typing import Any, get_args
 import numpy as np
 from scipy.stats import qmc
 
+from roadheader_twin.channels import SensorChannel, sensor_channels
 from roadheader_twin.config import (
     SCHEMA,
     TwinConfig,
@@ -104,6 +105,12 @@ class Design:
     method: str = "none"  # none | sobol | lhs | saltelli
     samples: int = 0
     sensitivity: bool = False
+    channels: tuple[SensorChannel, ...] = ()  # every point's sensor channels, in configuration order (S-P1)
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """The channels measured by the sweep's runs: the columns of runs.parquet and summary.json."""
+        return tuple(c.name for c in self.channels)
 
     def describe(self) -> dict[str, Any]:
         """Plain data for summary.json."""
@@ -116,6 +123,7 @@ class Design:
             "samples": self.samples,
             "sample_seed": SAMPLE_SEED if self.sampled else None,
             "sensitivity": self.sensitivity,
+            "channels": list(self.channel_names),
         }
 
 
@@ -309,9 +317,11 @@ def build_design(
     grid_points = [tuple(zip([k for k, _ in grid_axes], combo, strict=True)) for combo in
                    itertools.product(*(values for _, values in grid_axes))]
     points = tuple(g + s for g in grid_points for s in sampled_points)
+    configs = []
     for index, point in enumerate(points):
         try:
-            check_consistency(with_values(base_config, dict(point)))
+            configs.append(with_values(base_config, dict(point)))
+            check_consistency(configs[-1])
         except ConfigError as error:
             where = ", ".join(f"{k}={format_value(v)}" for k, v in point)
             raise DesignError(f"design point {index} ({where}): {error}") from None
@@ -323,7 +333,18 @@ def build_design(
         method=name,
         samples=samples or 0,
         sensitivity=sensitivity,
+        channels=design_channels(configs),
     )
+
+
+def design_channels(configs: Sequence[TwinConfig]) -> tuple[SensorChannel, ...]:
+    """The union of the points' sensor channels (sensor_channels of each point's configuration), first seen
+    first: a point added to sensor_points, or the shell's channels, become the sweep's columns."""
+    out: dict[str, SensorChannel] = {}
+    for config in configs:
+        for channel in sensor_channels(config):
+            out.setdefault(channel.name, channel)
+    return tuple(out.values())
 
 
 def config_digest(condition: str) -> str:
@@ -374,6 +395,7 @@ def design_from_points(
     base, base_config = _base_config(condition, overrides)
     keys = tuple(dict.fromkeys(key for point in points for key in point))
     typed: list[tuple[tuple[str, Any], ...]] = []
+    configs = []
     for index, point in enumerate(points):
         if set(point) != set(keys):
             raise DesignError(f"parameter set {index}: has keys {sorted(point)}, expected {sorted(keys)}")
@@ -383,8 +405,10 @@ def design_from_points(
             _check_key(key, option)
             values.append((key, _typed(condition, base, key, point[key], option)))
         try:
-            check_consistency(with_values(base_config, dict(values)))
+            configs.append(with_values(base_config, dict(values)))
+            check_consistency(configs[-1])
         except ConfigError as error:
             raise DesignError(f"parameter set {index}: {error}") from None
         typed.append(tuple(values))
-    return Design(keys=keys, points=tuple(typed), method="explicit")
+    return Design(keys=keys, points=tuple(typed), method="explicit",
+                  channels=design_channels(configs or [base_config]))

@@ -21,10 +21,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from roadheader_twin.channels import ACCELERATION_CHANNELS
 from roadheader_twin.sweep.design import RunTable
 from roadheader_twin.sweep.summary import rows_by_point
-from roadheader_twin.sweep.task import CHANNELS, Row, stat_column
+from roadheader_twin.sweep.task import Row, stat_column
 
 Z95 = 1.96
 MAX_HISTOGRAM_POINTS = 6
@@ -37,8 +36,17 @@ STYLE = (
 )
 
 
-def _unit(channel: str) -> str:
-    return ACCELERATION_CHANNELS[channel][2]
+def _unit(table: RunTable, channel: str) -> str:
+    return next((c.unit for c in table.design.channels if c.name == channel), "")
+
+
+def _panels(count: int) -> tuple[Any, Any]:
+    """A figure with one panel per channel and a last one for the legend, four panels a row."""
+    rows = max(2, math.ceil((count + 1) / 4))
+    fig, axes = plt.subplots(rows, 4, figsize=(13, 3 * rows), layout="constrained")
+    for ax in axes.flat[count:-1]:
+        ax.axis("off")
+    return fig, axes
 
 
 def _png(fig: Any) -> str:
@@ -73,10 +81,11 @@ def histograms(table: RunTable, grouped: list[list[Row]]) -> str:
     else:
         groups = [("all points", [r for rows in grouped for r in rows])]
         note = f", the runs of all {len(grouped)} design points pooled"
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), layout="constrained")
-    for ax, channel in zip(axes.flat, CHANNELS, strict=False):
+    channels = table.design.channel_names
+    fig, axes = _panels(len(channels))
+    for ax, channel in zip(axes.flat, channels, strict=False):
         ax.set_title(channel, fontsize=10)
-        ax.set_xlabel(f"RMS [{_unit(channel)}]", fontsize=9)
+        ax.set_xlabel(f"RMS [{_unit(table, channel)}]", fontsize=9)
         samples = [_values(rows, stat_column(channel, "rms")) for _, rows in groups]
         pooled = np.concatenate(samples)
         if pooled.size == 0:
@@ -107,15 +116,16 @@ def versus_parameter(table: RunTable, grouped: list[list[Row]], key: str, statis
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
     categories = list(dict.fromkeys(map(str, values)))
     xs = np.asarray(values, dtype=np.float64) if numeric else np.asarray([categories.index(str(v)) for v in values])
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), layout="constrained")
-    for ax, channel in zip(axes.flat, CHANNELS, strict=False):
+    channels = table.design.channel_names
+    fig, axes = _panels(len(channels))
+    for ax, channel in zip(axes.flat, channels, strict=False):
         stats = [_point_stats(rows, stat_column(channel, statistic)) for rows in grouped]
         means = np.asarray([m for m, _ in stats])
         errors = np.nan_to_num(np.asarray([Z95 * s for _, s in stats]))
         ax.errorbar(xs, means, yerr=errors, fmt="o", ms=3, capsize=2, lw=0.8)
         ax.set_title(channel, fontsize=10)
         ax.set_xlabel(key, fontsize=9)
-        ax.set_ylabel(f"{statistic} [{_unit(channel)}{'^2' if statistic == 'variance' else ''}]", fontsize=9)
+        ax.set_ylabel(f"{statistic} [{_unit(table, channel)}{'^2' if statistic == 'variance' else ''}]", fontsize=9)
         if not numeric:
             ax.set_xticks(range(len(categories)), categories)
     axes.flat[-1].axis("off")
@@ -123,9 +133,12 @@ def versus_parameter(table: RunTable, grouped: list[list[Row]], key: str, statis
 
 
 def running_mean(table: RunTable, grouped: list[list[Row]]) -> str:
-    """Running mean of the head RMS over the seeds (seed order) with its 95 % band, for the first points."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), layout="constrained")
-    for ax, channel in zip(axes, ("head.ax", "head.ay"), strict=True):
+    """Running mean of the head RMS over the seeds (seed order) with its 95 % band, for the first points (the
+    first two channels where the configuration has no head.ax, head.ay)."""
+    names = table.design.channel_names
+    shown: list[str] = [c for c in ("head.ax", "head.ay") if c in names] or list(names[:2])
+    fig, axes = plt.subplots(1, len(shown), figsize=(6 * len(shown), 4), layout="constrained", squeeze=False)
+    for ax, channel in zip(axes.flat, shown, strict=True):
         for p in range(min(len(grouped), MAX_RUNNING_POINTS)):
             x = _values(grouped[p], stat_column(channel, "rms"))
             if x.size < 2:
@@ -138,7 +151,7 @@ def running_mean(table: RunTable, grouped: list[list[Row]]) -> str:
             ax.plot(n, mean, lw=1, label=_label(dict(table.design.points[p])))
             ax.fill_between(n, mean - band, mean + band, alpha=0.25)
         ax.set_xlabel("runs (seed order)")
-        ax.set_ylabel(f"running mean RMS [{_unit(channel)}]")
+        ax.set_ylabel(f"running mean RMS [{_unit(table, channel)}]")
         ax.set_title(channel, fontsize=10)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
@@ -151,7 +164,7 @@ def sensitivity_section(sensitivity: dict[str, Any]) -> str:
         return f"<p>Sobol indices not computed: {html.escape(str(sensitivity['error']))}</p>"
     channels: dict[str, dict[str, dict[str, float]]] = sensitivity["channels"]
     keys = list(next(iter(channels.values())))
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), layout="constrained")
+    fig, axes = _panels(len(channels))
     width = 0.38
     for ax, (channel, indices) in zip(axes.flat, channels.items(), strict=False):
         pos = np.arange(len(keys))
@@ -176,12 +189,13 @@ def sensitivity_section(sensitivity: dict[str, Any]) -> str:
     )
 
 
-def _runs_table(summary: dict[str, Any]) -> str:
-    head = "".join(f"<th>{html.escape(c)} RMS</th>" for c in CHANNELS)
+def _runs_table(table: RunTable, summary: dict[str, Any]) -> str:
+    names = table.design.channel_names
+    head = "".join(f"<th>{html.escape(c)} RMS</th>" for c in names)
     body = []
     for point in summary["points"][:200]:
         cells = []
-        for channel in CHANNELS:
+        for channel in names:
             d = point["channels"][channel]["rms"]
             sem = f" ± {d['sem']:.3g}" if d["sem"] is not None else ""
             cells.append(f"<td>{d['mean']:.4g}{sem}</td>" if d["mean"] is not None else "<td>-</td>")
@@ -222,7 +236,7 @@ def write_report(table: RunTable, rows: Sequence[Row], summary: dict[str, Any], 
         f"{counts['failed']} failed, {counts['missing']} missing. Statistics over the ok runs.</p>",
         "<h2>Per design point</h2>",
         "<p>Mean RMS ± SEM over the seeds.</p>",
-        _runs_table(summary),
+        _runs_table(table, summary),
         "<h2>Histograms</h2>",
         histograms(table, grouped),
     ]

@@ -80,8 +80,7 @@ def compute_rows(
 
         def on_row(row: Row) -> None:
             nonlocal computed
-            stored[row["run_key"]] = row
-            store.add(row)
+            stored[row["run_key"]] = store.add(row)
             computed += 1
             bar.update(str(row["status"]))
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from roadheader_twin.sweep.design import SAMPLE_SEED, RunTable
 from roadheader_twin.sweep.summary import rows_by_point
-from roadheader_twin.sweep.task import CHANNELS, Row, stat_column
+from roadheader_twin.sweep.task import Row, stat_column
 
 CONFIDENCE = 0.95
 RESAMPLES = 1000
@@ -34,7 +34,7 @@ def sobol_indices(table: RunTable, rows: Sequence[Row], statistic: str = "rms") 
     grouped = rows_by_point(rows, len(design.points))
     out: dict[str, Any] = {"statistic": statistic, "confidence": CONFIDENCE, "output": "mean over seeds",
                            "channels": {}}
-    for channel in CHANNELS:
+    for channel in design.channel_names:
         means = []
         for index, point_rows in enumerate(grouped):
             values = [r[stat_column(channel, statistic)] for r in point_rows if r["status"] == "ok"]

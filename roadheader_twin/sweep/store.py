@@ -11,6 +11,7 @@ to `DIR/runs.parquet` and `DIR/runs.csv` (atomic replace) and the parts are comp
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import time
 from collections.abc import Iterable, Mapping
@@ -23,7 +24,7 @@ import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
 from roadheader_twin.errors import PathError
 from roadheader_twin.sweep.design import RunTable
-from roadheader_twin.sweep.task import FLOAT_COLUMNS, Row, param_column
+from roadheader_twin.sweep.task import Row, float_columns, param_column
 
 PARTS = "parts"
 RUNS_PARQUET = "runs.parquet"
@@ -45,7 +46,7 @@ def row_schema(table: RunTable) -> Any:
         values = [point[index][1] for point in table.design.points]
         kind = pa.array(values).type if values else pa.float64()
         fields.append(pa.field(param_column(key), pa.float64() if pa.types.is_null(kind) else kind))
-    fields += [pa.field(name, pa.float64()) for name in FLOAT_COLUMNS]
+    fields += [pa.field(name, pa.float64()) for name in float_columns(table.design.channel_names)]
     fields += [
         pa.field("newton_max", pa.int64()),
         pa.field("status", pa.string()),
@@ -92,6 +93,7 @@ class RunStore:
         self.parts_dir = out_dir / PARTS
         self.schema = schema
         self._buffer: list[Row] = []
+        self._float_columns = [f.name for f in schema if pa.types.is_float64(f.type)]
         self._last_flush = time.monotonic()
         self._sequence = 0
         try:
@@ -118,11 +120,19 @@ class RunStore:
                     rows[row["run_key"]] = row
         return rows
 
-    def add(self, row: Row) -> None:
-        """Buffer a finished row; written within FLUSH_SECONDS (checked on every add)."""
+    def complete(self, row: Row) -> Row:
+        """`row` with NaN in every float column it lacks (a channel that its run's configuration does not have,
+        or any channel of a failed run)."""
+        missing = [name for name in self._float_columns if name not in row]
+        return {**row, **dict.fromkeys(missing, math.nan)} if missing else row
+
+    def add(self, row: Row) -> Row:
+        """Buffer a finished row, completed; written within FLUSH_SECONDS (checked on every add)."""
+        row = self.complete(row)
         self._buffer.append(row)
         if len(self._buffer) >= FLUSH_ROWS or time.monotonic() - self._last_flush >= FLUSH_SECONDS:
             self.flush()
+        return row
 
     def flush(self) -> None:
         """Write the buffered rows as one new part file."""

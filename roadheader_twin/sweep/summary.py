@@ -15,17 +15,17 @@ from typing import Any
 import numpy as np
 
 from roadheader_twin.sweep.design import RunTable
-from roadheader_twin.sweep.task import CHANNELS, STATISTICS, STATUSES, TIMING_COLUMNS, Row, stat_column
+from roadheader_twin.sweep.task import STATISTICS, STATUSES, TIMING_COLUMNS, Row, stat_column
 
 DEFAULT_TARGET_SEM = 0.01  # relative: 1 % of the mean
 
 
-def _finite(values: Sequence[float]) -> np.ndarray[Any, Any]:
+def _finite(values: Sequence[float | None]) -> np.ndarray[Any, Any]:
     array = np.asarray([v for v in values if v is not None], dtype=np.float64)
     return array[np.isfinite(array)]
 
 
-def distribution(values: Sequence[float], target_sem: float = DEFAULT_TARGET_SEM) -> dict[str, Any]:
+def distribution(values: Sequence[float | None], target_sem: float = DEFAULT_TARGET_SEM) -> dict[str, Any]:
     """n, mean, std, p5, p50, p95, sem and runs_for_target_sem of one statistic over runs."""
     x = _finite(values)
     n = int(x.size)
@@ -50,8 +50,10 @@ def rows_by_point(rows: Sequence[Row], n_points: int) -> list[list[Row]]:
     return grouped
 
 
-def point_summary(index: int, params: dict[str, Any], rows: Sequence[Row], target_sem: float) -> dict[str, Any]:
-    """The counts and channel distributions of one design point."""
+def point_summary(
+    index: int, params: dict[str, Any], rows: Sequence[Row], target_sem: float, channels: Sequence[str]
+) -> dict[str, Any]:
+    """The counts and distributions of each of `channels` of one design point."""
     ok = [r for r in rows if r["status"] == "ok"]
     return {
         "point": index,
@@ -59,8 +61,8 @@ def point_summary(index: int, params: dict[str, Any], rows: Sequence[Row], targe
         "runs": len(rows),
         **{status: sum(r["status"] == status for r in rows) for status in STATUSES},
         "channels": {
-            channel: {s: distribution([r[stat_column(channel, s)] for r in ok], target_sem) for s in STATISTICS}
-            for channel in CHANNELS
+            channel: {s: distribution([r.get(stat_column(channel, s)) for r in ok], target_sem) for s in STATISTICS}
+            for channel in channels
         },
     }
 
@@ -90,6 +92,7 @@ def summarize(table: RunTable, rows: Sequence[Row], target_sem: float = DEFAULT_
         "target_sem_relative": target_sem,
         "timing": timing,
         "points": [
-            point_summary(i, dict(point), grouped[i], target_sem) for i, point in enumerate(table.design.points)
+            point_summary(i, dict(point), grouped[i], target_sem, table.design.channel_names)
+            for i, point in enumerate(table.design.points)
         ],
     }

@@ -20,12 +20,13 @@ import math
 import signal
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from roadheader_twin.analysis.peaks import find_psd_peaks
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.channels import ACCELERATION_CHANNELS, Channel, sensor_channels
+from roadheader_twin.channels import Channel, sensor_channels
 from roadheader_twin.config import TwinConfig, load_config
 from roadheader_twin.errors import TwinError
 from roadheader_twin.output import channel_statistics
@@ -40,7 +41,6 @@ from distributed.diagnostics.plugin import WorkerPlugin
 
 Row = dict[str, Any]
 
-CHANNELS = tuple(ACCELERATION_CHANNELS)
 STATISTICS = ("max", "variance", "rms")
 N_PEAKS = 3
 STATUSES = ("ok", "diverged", "failed")
@@ -63,17 +63,24 @@ def peak_columns(channel: str, rank: int) -> tuple[str, str]:
     return f"{channel}.peak{rank}_hz", f"{channel}.peak{rank}_db"
 
 
-def result_columns() -> list[str]:
-    """Every measured column in table order (after identity and parameters)."""
+def result_columns(channels: Sequence[str]) -> list[str]:
+    """Every measured column of `channels` (a sweep's Design.channel_names) in table order."""
     columns = []
-    for channel in CHANNELS:
+    for channel in channels:
         columns += [stat_column(channel, s) for s in STATISTICS]
         for rank in range(1, N_PEAKS + 1):
             columns += list(peak_columns(channel, rank))
     return columns
 
 
-FLOAT_COLUMNS = (*result_columns(), "simulated_s", "analysed_s", "dt", "wall_s", "jit_s", "task_s")
+RUN_COLUMNS = ("simulated_s", "analysed_s", "dt", "wall_s", "jit_s", "task_s")  # after the channels' columns
+
+
+def float_columns(channels: Sequence[str]) -> tuple[str, ...]:
+    """Every float column of a sweep's rows: the channels' statistics and peaks, then RUN_COLUMNS."""
+    return (*result_columns(channels), *RUN_COLUMNS)
+
+
 TIMING_COLUMNS = ("wall_s", "jit_s", "task_s")
 
 
@@ -121,10 +128,11 @@ def one_line(error: BaseException) -> str:
 
 
 def empty_row(spec: RunSpec, status: str, reason: str) -> Row:
-    """A row with the run's identity and parameters and NaN measurements."""
+    """A row with the run's identity and parameters and NaN run measurements; the channels' columns are added by
+    `measure` (or NaN by the store, which knows the sweep's channel set)."""
     row: Row = {"run_id": spec.run_id, "point": spec.point, "seed": spec.seed, "run_key": spec.run_key}
     row.update({param_column(k): v for k, v in spec.params})
-    row.update(dict.fromkeys(FLOAT_COLUMNS, math.nan))
+    row.update(dict.fromkeys(RUN_COLUMNS, math.nan))
     row.update({"newton_max": 0, "status": status, "reason": reason, "timeseries": ""})
     return row
 

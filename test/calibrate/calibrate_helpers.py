@@ -9,7 +9,7 @@ from pathlib import Path
 from twin_cli import run_twin
 
 from roadheader_twin.analysis.spectra import resample_to
-from roadheader_twin.channels import Channel
+from roadheader_twin.channels import Channel, sensor_channels
 from roadheader_twin.config import load_config
 from roadheader_twin.io.lms.uff import write_uff
 from roadheader_twin.records import acceleration_channels
@@ -34,7 +34,7 @@ def write_measurement(path: Path, duration: float, values: Mapping[str, float] =
     result = run(load_config("fp6", overrides), MEASUREMENT_SEED, duration)
     assert result.diverged is None
     channels = []
-    for channel in acceleration_channels(result.state(), result.warmup):
+    for channel in acceleration_channels(result.state(), result.warmup, sensor_channels(result.config)):
         if channel.name in MEASURED_NAMES:
             name, point = MEASURED_NAMES[channel.name]
             data, rate = resample_to(channel.data, channel.sample_rate, SAMPLE_RATE)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 import pyuff
 
-from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.channels import sensor_channels
 from roadheader_twin.cli import main
 from roadheader_twin.commands.sources import load_twin_channels
+from roadheader_twin.config import load_config
 from roadheader_twin.io.lms.reader import read_uff
 
 
@@ -28,7 +29,7 @@ def _check_report(out: Path, printed: str, rate: float) -> dict[str, Any]:
     assert f"report: {report.resolve()}" in printed  # compare says where the report is
     assert report.is_file() and (out / "stats.json").is_file()
     stats: dict[str, Any] = json.loads((out / "stats.json").read_text())
-    assert [row["channel"] for row in stats["stats"]] == list(ACCELERATION_CHANNELS)
+    assert [row["channel"] for row in stats["stats"]] == [c.name for c in sensor_channels(load_config("fp6"))]
     assert stats["condition"]["speed_rpm"] == 55.0 and stats["condition"]["name"] == "fp6"
     assert stats["condition"]["mesh_teeth"] == 49 and not stats["condition"]["mesh_reaches_lateral"]
     assert stats["conventions"]["natural_frequencies"]  # modes passed for the peak labels

@@ -17,11 +17,14 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from roadheader_twin import topics
-from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.channels import sensor_channels
 from roadheader_twin.commands.sources import load_twin_channels
+from roadheader_twin.config import load_config
 from roadheader_twin.errors import BagError, ConfigError, DataFormatError
 from roadheader_twin.io.bag.blocks import write_blocks_bag
 from roadheader_twin.io.bag.reader import read_sensor_blocks
+
+FP6_CHANNELS = sensor_channels(load_config("fp6"))  # the configuration's channels, head.ax first
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +42,7 @@ def _same(a: Any, b: Any) -> None:
 
 def test_simulate_folder_bag_and_parent_agree_bit_for_bit(sim_dir: Path, tmp_path: Path) -> None:
     channels, states, cond = load_twin_channels(sim_dir)
-    assert [c.name for c in channels] == list(ACCELERATION_CHANNELS)
+    assert [c.name for c in channels] == [c.name for c in FP6_CHANNELS]
     assert channels[0].sample_rate == pytest.approx(1e4) and channels[0].start_time == pytest.approx(0.5)
     assert sorted(states) == ["head.vx", "head.vy", "head.x", "head.y"]
     assert cond.speed_rpm == 55.0 and cond.name == "fp6" and cond.seed == 3 and cond.mesh_teeth == 49
@@ -64,13 +67,13 @@ def test_mcap_ros2_decodes_the_same_rotor_states(sim_dir: Path) -> None:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         for _s, _c, _m, msg in reader.iter_decoded_messages(topics=[topics.ROTOR_STATE]):
             qdd.append(np.asarray(msg.qdd, dtype=np.float64).reshape(-1, 9))
-    head_ax = np.concatenate(qdd)[:, ACCELERATION_CHANNELS["head.ax"][3]]
+    head_ax = np.concatenate(qdd)[:, FP6_CHANNELS[0].dofs[0]]
     assert head_ax[-len(channels[0].data):].tobytes() == channels[0].data.tobytes()
 
 
 def test_sample_bag_gives_the_accelerometer_channels(sample_bag: Path) -> None:
     channels, states, cond = load_twin_channels(sample_bag)
-    assert [c.name for c in channels] == list(ACCELERATION_CHANNELS)
+    assert [c.name for c in channels] == [c.name for c in FP6_CHANNELS]
     assert channels[0].sample_rate == 2048.0 and channels[0].start_time == 0.5  # warm-up dropped
     assert channels[0].duration == pytest.approx(4.0, abs=1e-3)
     assert states == {}  # no RotorState in the sample

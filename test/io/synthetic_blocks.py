@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from roadheader_twin.blocks import N_DOF, LoadBlock, SensorBlock, SensorChannelInfo, StateBlock
-from roadheader_twin.channels import ACCELERATION_CHANNELS
+from roadheader_twin.channels import sensor_channels
+from roadheader_twin.config import load_config
 
 LOAD_PERIOD = 0.25e-3  # s (A-N2)
 STATE_PERIOD = 100e-6  # s (A-N7)
@@ -13,8 +14,7 @@ SENSOR_RATE = 2048.0  # Hz
 N_PICKS = 38
 
 CHANNELS = tuple(
-    SensorChannelInfo(name, point, direction, unit, 0.01, 1e-3, 800.0)
-    for name, (point, direction, unit, _) in ACCELERATION_CHANNELS.items()
+    SensorChannelInfo(c.name, c.point, c.direction, c.unit, 0.01, 1e-3, 800.0) for c in sensor_channels(load_config("fp6"))
 )
 
 

@@ -208,3 +208,25 @@ def test_recent_keys_drop_a_repeat_and_forget_beyond_their_size() -> None:
     assert recent.add((b"\x02" * 16, 1))  # another publisher's sample 1 is not a repeat
     assert recent.add((gid, 1))  # 4 keys since: sample 1 is forgotten (bounded memory)
     assert not recent.add((gid, 3))
+
+
+def test_readiness_waits_for_the_imu_of_every_configured_point(tmp_path: Path, env: dict[str, str]) -> None:
+    """The recorder's readiness set comes from the run's configuration (config_file): an added sensor point and
+    the shell's points are waited for like the base ones; nothing is read from a fixed channel list."""
+    import yaml
+
+    from roadheader_twin.config import load_config
+
+    config = load_config("fp6", ["shell.enabled=true", "sensor_points.mid.ax.x2=0.5", "sensor_points.mid.ax.xh=0.5"])
+    config_file = tmp_path / "config.yaml"
+    config_file.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
+    out = tmp_path / "rec"
+    recorder = start_recorder(out, env, f"config_file:={config_file}")
+    try:
+        ready = set(json.loads((out / ".recorder_ready").read_text())["topics"])
+    finally:
+        recorder.send_signal(signal.SIGTERM)
+        recorder.wait(timeout=60)
+    imu = {t.removeprefix(topics.IMU_PREFIX) for t in ready if t.startswith(topics.IMU_PREFIX)}
+    assert imu == {"head", "spindle2", "spindle1", "shell", "cutting_arm", "mid"}
+    assert {topics.FAULT_EVENTS, topics.OPERATING_POINT_APPLIED, topics.CLOCK} <= ready

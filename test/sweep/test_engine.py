@@ -20,7 +20,7 @@ from sweep_helpers import deterministic, small_table, twin
 from roadheader_twin.sweep.api import evaluate, evaluate_table
 from roadheader_twin.sweep.engine import SweepEngine
 from roadheader_twin.sweep.store import read_runs
-from roadheader_twin.sweep.task import CHANNELS, Row
+from roadheader_twin.sweep.task import Row
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def test_one_worker_rows_are_complete_and_physical(reference_rows: list[Row]) ->
     assert [r["run_key"] for r in reference_rows] == [s.run_key for s in table.runs]
     assert all(r["status"] == "ok" and r["reason"] == "" for r in reference_rows)
     for row in reference_rows:
-        for channel in CHANNELS:
+        for channel in table.design.channel_names:
             rms, var, peak = row[f"{channel}.rms"], row[f"{channel}.variance"], row[f"{channel}.max"]
             assert 0 < rms <= peak and var <= rms**2 * (1 + 1e-12)  # variance removes the mean, RMS keeps it
         assert row["dt"] == 2.5e-4  # the accelerated step is the sweep default (period_error -> 250 us)

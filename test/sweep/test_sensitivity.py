@@ -12,7 +12,7 @@ from sweep_helpers import twin
 from roadheader_twin.sweep.design import SweepSettings, build_design, build_table
 from roadheader_twin.sweep.sensitivity import sobol_indices
 from roadheader_twin.sweep.store import read_runs
-from roadheader_twin.sweep.task import CHANNELS, empty_row
+from roadheader_twin.sweep.task import empty_row
 
 
 def test_indices_of_an_additive_function_follow_its_variances() -> None:
@@ -23,7 +23,7 @@ def test_indices_of_an_additive_function_follow_its_variances() -> None:
     for spec in table.runs:
         row = empty_row(spec, "ok", "")
         x = spec.param_dict()
-        for channel in CHANNELS:
+        for channel in design.channel_names:
             row[f"{channel}.rms"] = 4.0 * x["rotor.xi_h"] + x["load.V_Z"]
         rows.append(row)
     result = sobol_indices(table, rows)

@@ -109,3 +109,24 @@ def test_ctrl_c_writes_the_finished_rows_and_exits_130(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     rows = read_runs(out)
     assert 0 < len(rows) == summary["runs"]["ok"] < 16 and summary["runs"]["missing"] == 16 - len(rows)
+
+
+def test_an_added_point_and_the_shell_channels_are_columns_of_the_sweep(tmp_path: Path) -> None:
+    """The configuration's sensor points are the sweep's only channel list: an added point and the shell's three
+    channels get their columns, finite, and their summary; a grid point without the shell has NaN for those."""
+    out = tmp_path / "points"
+    done = twin("sweep", "--condition", "fp6", "--seeds", "1", "--duration", "0.2", "--workers", "1",
+                "--set", "sensor_points.mid.ax.x2=0.5", "--set", "sensor_points.mid.ax.xh=0.5",
+                "--grid", "shell.enabled=true,false", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    with_shell, without = read_runs(out)
+    added = ("mid.ax", "shell.ax", "shell.ay", "cutting_arm.ay")
+    for channel in ("head.ax", "head.alpha", *added):
+        assert np.isfinite(with_shell[f"{channel}.rms"]) and with_shell[f"{channel}.rms"] > 0, channel
+    assert np.isfinite(without["mid.ax.rms"]) and all(np.isnan(without[f"{c}.rms"]) for c in added[1:])
+    summary = json.loads((out / "summary.json").read_text())
+    assert list(summary["points"][0]["channels"]) == [*(
+        "head.ax", "head.ay", "spindle2.ax", "spindle2.ay", "spindle1.ax", "spindle1.ay", "head.alpha"),
+        "shell.ax", "shell.ay", "cutting_arm.ay", "mid.ax"]
+    assert summary["points"][1]["channels"]["shell.ax"]["rms"]["n"] == 0
+    assert "cutting_arm.ay RMS" in (out / "report.html").read_text()

@@ -18,7 +18,8 @@ from roadheader_twin.calibrate.optimizer import FD_STEP, FTOL, GTOL, XTOL
 from roadheader_twin.calibrate.parameters import shell_hook_status
 from roadheader_twin.calibrate.task import feature_column
 from roadheader_twin.calibrate.uncertainty import MAX_CORRELATION
-from roadheader_twin.channels import ACCELERATION_CHANNELS, FloatArray, Spectrum
+from roadheader_twin.channels import FloatArray, Spectrum
+from roadheader_twin.io.lms.common import point_direction_from_name
 from roadheader_twin.sweep.task import Row
 
 if TYPE_CHECKING:
@@ -38,7 +39,8 @@ def mean_spectrum(rows: Sequence[Row], channel: str) -> Spectrum:
     """The seed-mean Welch PSD of a channel over rows measured with keep_psd."""
     values = np.mean([np.asarray(r[feature_column(channel, "psd")], dtype=np.float64) for r in rows], axis=0)
     freqs = np.asarray(rows[0][feature_column(channel, "psd_hz")], dtype=np.float64)
-    point, direction, unit, _ = ACCELERATION_CHANNELS.get(channel, (channel, "", "m/s^2", 0))
+    point, direction = point_direction_from_name(channel)
+    unit = "rad/s^2" if direction == "+RZ" else "m/s^2"
     return Spectrum(channel, point, direction, f"({unit})^2/Hz", freqs, values, "psd")
 
 

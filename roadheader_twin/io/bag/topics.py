@@ -35,24 +35,42 @@ SENSOR_DATA_QOS = make_qos(QosReliability.BEST_EFFORT, 5)
 RELIABLE_QOS = make_qos(QosReliability.RELIABLE, 10)
 CLOCK_QOS = make_qos(QosReliability.RELIABLE, 1)
 
-# topic -> (message type, offered QoS). Imu mirrors: every topic under topics.IMU_PREFIX.
+# QoS kind (topics.KINDS) -> the QoS offered in paced mode and recorded in bags; fast mode: reliable, keep all.
+PACED_QOS: dict[str, Qos] = {
+    "block": RELIABLE_QOS,
+    "event": RELIABLE_QOS,
+    "stream": SENSOR_DATA_QOS,
+    "mirror": SENSOR_DATA_QOS,
+    "clock": CLOCK_QOS,
+}
+FAST_QOS_TEXT = "reliable, keep all"
+
+# canonical topic -> (message type, offered QoS) of every topic of the twin's default recording
+# (topics.SPECS with `recorded`); the Imu mirrors are every topic under topics.IMU_PREFIX.
 TWIN_TOPICS: dict[str, tuple[str, Qos]] = {
-    topics.CUTTING_LOAD: (topics.CUTTING_LOAD_TYPE, RELIABLE_QOS),
-    topics.CUTTING_LOAD_WRENCH: (topics.WRENCH_TYPE, SENSOR_DATA_QOS),
-    topics.ROTOR_STATE: (topics.ROTOR_STATE_TYPE, RELIABLE_QOS),
-    topics.ACCELERATION: (topics.ACCELERATION_TYPE, SENSOR_DATA_QOS),
-    topics.CLOCK: (topics.CLOCK_TYPE, CLOCK_QOS),
-    topics.CONDITION: (topics.CONDITION_TYPE, RELIABLE_QOS),  # the monitor node's outputs (docs/monitoring.md)
-    topics.SPECTRUM: (topics.SPECTRUM_TYPE, RELIABLE_QOS),
-    topics.DIAGNOSTICS: (topics.DIAGNOSTICS_TYPE, RELIABLE_QOS),
-    topics.FAULT_EVENTS: (topics.FAULT_EVENTS_TYPE, RELIABLE_QOS),  # the rotor simulator's live faults
+    spec.name: (spec.type, PACED_QOS[spec.kind]) for spec in topics.SPECS if spec.recorded and spec != topics.IMU_SPEC
 }
 
 
 def twin_topic(topic: str) -> tuple[str, Qos] | None:
-    """(type, offered QoS) of one of the twin's topics, None for a topic the twin does not publish."""
-    if topic in TWIN_TOPICS:
-        return TWIN_TOPICS[topic]
-    if topic.startswith(topics.IMU_PREFIX) and len(topic) > len(topics.IMU_PREFIX):
-        return topics.IMU_TYPE, SENSOR_DATA_QOS
-    return None
+    """(type, offered QoS) of one of the twin's recorded topics, None for a topic the twin does not record."""
+    spec = topics.spec_of(topic)
+    if spec is None or not spec.recorded:
+        return None
+    return spec.type, PACED_QOS[spec.kind]
+
+
+def qos_text(qos: Qos) -> str:
+    """A QoS as the docs write it, e.g. 'best effort, keep last 5'."""
+    history = "keep all" if qos.history == QosHistory.KEEP_ALL else f"keep last {qos.depth}"
+    return f"{qos.reliability.name.lower().replace('_', ' ')}, {history}"
+
+
+def topic_table() -> str:
+    """The Markdown topic table of README.md and docs/ros.md, generated from topics.SPECS (a test compares)."""
+    lines = ["| topic | type | published by | rate | QoS paced | QoS fast |", "|---|---|---|---|---|---|"]
+    for spec in topics.SPECS:
+        name = topics.topic_name(spec).replace("{point}", "<point>")
+        paced = qos_text(PACED_QOS[spec.kind]) + (" (event)" if not spec.waits_for_readers else "")
+        lines.append(f"| `{name}` | `{spec.type}` | {spec.publisher} | {spec.rate} | {paced} | {FAST_QOS_TEXT} |")
+    return "\n".join(lines) + "\n"

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.channels import ACCELERATION_CHANNELS, Channel, Spectrum
+from roadheader_twin.channels import Channel, Spectrum
 from roadheader_twin.errors import DataFormatError
 
 FloatArray = npt.NDArray[np.float64]
@@ -91,9 +91,6 @@ _SUFFIX_DIRECTION = {"ax": "+X", "ay": "+Y", "az": "+Z", "alpha": "+RZ", "x": "+
 
 def point_direction_from_name(name: str) -> tuple[str, str]:
     """Point and direction of a twin-style name ("head.ax" -> ("head", "+X")); ("", "") if unknown."""
-    if name in ACCELERATION_CHANNELS:
-        point, direction, _unit, _dof = ACCELERATION_CHANNELS[name]
-        return point, direction
     point, _, suffix = name.rpartition(".")
     return (point, _SUFFIX_DIRECTION[suffix]) if point and suffix in _SUFFIX_DIRECTION else ("", "")
 

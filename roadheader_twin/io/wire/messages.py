@@ -21,9 +21,10 @@ so the mirror samples do not depend on how the run was cut into blocks.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from dataclasses import fields as dc_fields
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -161,7 +162,18 @@ def wrench_fields(block: LoadBlock, rate_hz: float, frame_id: str = ROTOR_FRAME)
     return out
 
 
-def point_axes(channels: tuple[SensorChannelInfo, ...]) -> dict[str, dict[str, int]]:
+class PointChannel(Protocol):
+    """What point_axes reads of a channel (a SensorChannelInfo or a configured SensorChannel)."""
+
+    @property
+    def point(self) -> str: ...
+    @property
+    def direction(self) -> str: ...
+    @property
+    def unit(self) -> str: ...
+
+
+def point_axes(channels: Sequence[PointChannel]) -> dict[str, dict[str, int]]:
     """point -> {"x": index of its "+X" channel, "y": of "+Y"} for points with linear accelerations."""
     axes: dict[str, dict[str, int]] = {}
     for i, c in enumerate(channels):
