@@ -12,6 +12,7 @@ machine emulator in MACHINE_NAMESPACE (/machine).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 MSG_PACKAGE = "roadheader_twin_msgs"
@@ -57,6 +58,17 @@ class TopicSpec:
     def waits_for_readers(self) -> bool:
         """False for an event topic: its publisher starts without waiting for readers."""
         return self.kind != "event"
+
+
+_NAMESPACE_RE = re.compile(r"(/[A-Za-z][A-Za-z0-9_]*)+")
+
+
+def check_namespace(text: str) -> str:
+    """`text` if it is a ROS namespace the twin can run in (/roadheader, /machine, /site/twin2); ValueError
+    naming the rule otherwise."""
+    if len(text) > 200 or not _NAMESPACE_RE.fullmatch(text):
+        raise ValueError(f"namespace {text!r}: expected /NAME[/NAME...], each NAME a letter then letters, digits, _")
+    return text
 
 
 def topic_name(spec: TopicSpec, namespace: str = NAMESPACE) -> str:
@@ -106,6 +118,7 @@ SPECS: tuple[TopicSpec, ...] = (
 )
 BY_RELATIVE: dict[str, TopicSpec] = {spec.relative: spec for spec in SPECS}
 IMU_SPEC = BY_RELATIVE["imu/{point}"]
+GLOBAL_NAMES = frozenset(spec.relative for spec in SPECS if spec.is_global)  # no namespace moves these
 
 
 def spec(relative: str) -> TopicSpec:
@@ -205,8 +218,9 @@ def in_namespace(topic: str, namespace: str) -> str:
 
 
 def canonical(topic: str, namespace: str) -> str:
-    """A topic of `namespace` (/twin2/cutting_load) under its canonical name (/roadheader/cutting_load)."""
+    """A topic of `namespace` (/twin2/cutting_load) under its canonical name (/roadheader/cutting_load); an
+    absolute name of the table (/clock, /machine/state) stays as it is."""
     prefix = namespace.rstrip("/") + "/"
-    if topic == CLOCK or namespace.rstrip("/") == NAMESPACE or not topic.startswith(prefix):
+    if topic in GLOBAL_NAMES or namespace.rstrip("/") == NAMESPACE or not topic.startswith(prefix):
         return topic
     return f"{NAMESPACE}/{topic[len(prefix) :]}"

@@ -42,6 +42,16 @@ def positive_float(text: str) -> float:
     return value
 
 
+def ros_namespace(text: str) -> str:
+    """argparse type: a ROS namespace such as /roadheader or /machine (topics.check_namespace)."""
+    from roadheader_twin.topics import check_namespace
+
+    try:
+        return check_namespace(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error).removeprefix(f"namespace {text!r}: ")) from None
+
+
 def positive_int(text: str) -> int:
     """argparse type: a whole number >= 1."""
     try:

@@ -8,8 +8,9 @@ import socket
 import sys
 from pathlib import Path
 
-from roadheader_twin.commands.common import positive_int, tcp_port
+from roadheader_twin.commands.common import positive_int, ros_namespace, tcp_port
 from roadheader_twin.errors import TwinError
+from roadheader_twin.topics import NAMESPACE
 
 
 class PortInUseError(TwinError):
@@ -98,7 +99,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--port", type=tcp_port, default=8765, help="WebSocket port (default 8765; 0: any free port)")
     p.add_argument("--http-port", type=tcp_port, default=8080, help="port of the page (default 8080; 0: any free port)")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1; 0.0.0.0: all)")
-    p.add_argument("--namespace", default="/roadheader", help="the twin's namespace (default /roadheader)")
+    p.add_argument("--namespace", type=ros_namespace, default=NAMESPACE,
+                   help=f"the twin's namespace (default {NAMESPACE})")
     p.add_argument(
         "--topics", nargs="+", metavar="TOPIC",
         help="forward only these topics (relative names in the namespace), e.g. acceleration condition /diagnostics",

@@ -14,7 +14,8 @@ import argparse
 import math
 from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, tcp_port
+from roadheader_twin.commands.common import add_config_options, positive_float, ros_namespace, tcp_port
+from roadheader_twin.topics import NAMESPACE
 
 
 def duration_or_unbounded(text: str) -> float:
@@ -52,6 +53,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=list(args.monitor_params),
+        namespace=args.namespace,
     )
     return run_bringup(options).exit_code
 
@@ -72,6 +74,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="analysed sim time in s (default 20); inf: run paced until Ctrl-C (exit 130)",
     )
     up.add_argument("--seed", type=int, default=1, help="random seed (A-N5, default 1)")
+    up.add_argument("--namespace", type=ros_namespace, default=NAMESPACE,
+                    help=f"namespace of every node and topic (default {NAMESPACE}; /machine: the machine emulator)")
     up.add_argument(
         "--mode",
         choices=("paced", "fast"),

@@ -46,6 +46,7 @@ from typing import Any
 
 import yaml
 
+from roadheader_twin import topics
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
@@ -85,6 +86,8 @@ class BringupOptions:
     dashboard: bool = False  # also run the monitor node and `roadheader-twin dashboard` (docs/monitoring.md)
     dashboard_ports: tuple[int, int] = (8765, 8080)  # WebSocket, page
     monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
+    namespace: str = topics.NAMESPACE  # of every node and topic (/clock, /diagnostics stay global); a bag keeps
+    # the canonical names, so a twin run in /machine (the machine emulator) records like the twin
 
 
 @dataclass
@@ -271,7 +274,8 @@ class Supervisor:
         if command is not None:
             args = [sys.executable, *command, *extra_args]
         else:
-            args = [sys.executable, "-m", RUN_MODULE, entry(name).name, "--ros-args", *params, *extra_args]
+            args = [sys.executable, "-m", RUN_MODULE, entry(name).name, "--ros-args", *params, *extra_args,
+                    "-r", f"__ns:={self.options.namespace}"]
         with log.open("wb") as out:
             proc = subprocess.Popen(
                 args,
@@ -500,7 +504,8 @@ def _start_monitoring(sup: Supervisor, options: BringupOptions) -> None:
     ws_port, http_port = options.dashboard_ports
     dashboard = sup.start(
         "dashboard",
-        ["dashboard", "--port", str(ws_port), "--http-port", str(http_port), "--ready-file", str(ready)],
+        ["dashboard", "--port", str(ws_port), "--http-port", str(http_port), "--ready-file", str(ready),
+         "--namespace", options.namespace],
         command=["-m", "roadheader_twin.cli"],
     )
     while not ready.exists():

@@ -7,8 +7,8 @@ import pytest
 from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.analysis.peaks import candidate_lines, find_psd_peaks, label_frequency
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.config import load_config
 from roadheader_twin.channels import sensor_channels
+from roadheader_twin.config import load_config
 from roadheader_twin.records import acceleration_channels
 from roadheader_twin.simulate import run
 
@@ -48,7 +48,8 @@ def fp6_head_ay(tmp_path_factory: pytest.TempPathFactory) -> tuple[float, RunCon
     """The top head.ay PSD peak of the real 20 s fp6 run (seed 1, A-N8 PSD), and the run's condition."""
     config = load_config("fp6")
     result = run(config, 1, 20.0)
-    head_ay = next(c for c in acceleration_channels(result.state(), result.warmup, sensor_channels(config)) if c.name == "head.ay")
+    channels = acceleration_channels(result.state(), result.warmup, sensor_channels(config))
+    head_ay = next(c for c in channels if c.name == "head.ay")
     cond = RunCondition.from_config(config)
     peaks = find_psd_peaks(welch_psd(head_ay), lines=candidate_lines(cond, mesh=False))
     return peaks[0].frequency, cond

@@ -14,7 +14,8 @@ SENSOR_RATE = 2048.0  # Hz
 N_PICKS = 38
 
 CHANNELS = tuple(
-    SensorChannelInfo(c.name, c.point, c.direction, c.unit, 0.01, 1e-3, 800.0) for c in sensor_channels(load_config("fp6"))
+    SensorChannelInfo(c.name, c.point, c.direction, c.unit, 0.01, 1e-3, 800.0)
+    for c in sensor_channels(load_config("fp6"))
 )
 
 
