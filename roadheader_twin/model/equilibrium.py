@@ -13,6 +13,7 @@ import numpy.typing as npt
 
 from roadheader_twin.errors import TwinError
 from roadheader_twin.model.bearing import Bearing, bearing_force
+from roadheader_twin.model.coupling import add_coupling
 from roadheader_twin.model.dofs import ROTOR_DOFS
 
 FloatArray = npt.NDArray[np.float64]
@@ -43,16 +44,12 @@ def bearing_terms(
         x = float(q_lat[ix]) - (float(q_lat[rx]) if rx >= 0 else 0.0)
         y = float(q_lat[iy]) - (float(q_lat[ry]) if ry >= 0 else 0.0)
         fx, fy, kxx, kxy, kyy = bearing_force(bearing, x, y, angle)
-        block = np.array([[kxx, kxy], [kxy, kyy]])
         force[ix] += fx
         force[iy] += fy
-        tangent[np.ix_((ix, iy), (ix, iy))] += block
         if rx >= 0:
             force[rx] -= fx
             force[ry] -= fy
-            tangent[np.ix_((rx, ry), (rx, ry))] += block
-            tangent[np.ix_((ix, iy), (rx, ry))] -= block
-            tangent[np.ix_((rx, ry), (ix, iy))] -= block
+        add_coupling(tangent, (ix, iy), (rx, ry), np.array([[kxx, kxy], [kxy, kyy]]))
     return force, tangent
 
 
@@ -83,11 +80,7 @@ def static_lateral(
     guess_stiffness = np.zeros_like(k_lat)  # a stiff spring at each bearing for the first guess
     for ix, iy, rx, ry in pairs:
         for a, r in ((ix, rx), (iy, ry)):
-            guess_stiffness[a, a] += 1e9
-            if r >= 0:
-                guess_stiffness[r, r] += 1e9
-                guess_stiffness[a, r] -= 1e9
-                guess_stiffness[r, a] -= 1e9
+            add_coupling(guess_stiffness, a, r, 1e9)
     q = _newton_step(k_lat + guess_stiffness, load)
     scale = max(float(np.abs(load).max()), 1.0)
     for _ in range(max_iter):
@@ -111,6 +104,31 @@ def static_lateral(
     )
 
 
+def cage_averaged(
+    k_lat: FloatArray,
+    bearings: tuple[Bearing, ...],
+    load: FloatArray,
+    phases: int = 64,
+    pairs: BearingPairs = ROTOR_PAIRS,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Mean lateral displacement (m), bearing tangent (N/m) and bearing forces F_b (N: +F on a journal, -F on
+    its outer ring) over `phases` cage phases of one roller pitch (A-D1).
+
+    At each phase the equilibrium under `load` is solved and the bearings' tangent and forces taken there.
+    """
+    q_sum = np.zeros(k_lat.shape[0])
+    k_sum = np.zeros_like(k_lat)
+    f_sum = np.zeros(k_lat.shape[0])
+    for p in range(phases):
+        angles = tuple(2.0 * np.pi * p / (phases * bearing.n_rollers) for bearing in bearings)
+        q = static_lateral(k_lat, bearings, angles, load, pairs=pairs)
+        force, tangent = bearing_terms(bearings, angles, q, pairs)
+        q_sum += q
+        k_sum += tangent
+        f_sum += force
+    return q_sum / phases, k_sum / phases, f_sum / phases
+
+
 def cage_averaged_tangent(
     k_lat: FloatArray,
     bearings: tuple[Bearing, ...],
@@ -118,16 +136,6 @@ def cage_averaged_tangent(
     phases: int = 64,
     pairs: BearingPairs = ROTOR_PAIRS,
 ) -> tuple[FloatArray, FloatArray]:
-    """Mean lateral displacement and bearing tangent over `phases` cage phases of one roller pitch (A-D1).
-
-    At each phase the equilibrium under `load` is solved and the bearings' tangent taken there.
-    """
-    q_sum = np.zeros(k_lat.shape[0])
-    k_sum = np.zeros_like(k_lat)
-    for p in range(phases):
-        angles = tuple(2.0 * np.pi * p / (phases * bearing.n_rollers) for bearing in bearings)
-        q = static_lateral(k_lat, bearings, angles, load, pairs=pairs)
-        _, tangent = bearing_terms(bearings, angles, q, pairs)
-        q_sum += q
-        k_sum += tangent
-    return q_sum / phases, k_sum / phases
+    """Mean lateral displacement and bearing tangent over `phases` cage phases (cage_averaged, A-D1)."""
+    q, tangent, _ = cage_averaged(k_lat, bearings, load, phases, pairs)
+    return q, tangent

@@ -229,10 +229,19 @@ def add_unbalance(
 
 
 @jit_inline
+def worn_spline(kgc_loss: float, eps_gc: float, d_eps: float) -> tuple[float, float]:
+    """The worn spline's stiffness factor 1 - kgc_loss and mesh modulation depth eps_gc + d_eps (F-S1, F-S2):
+    worn, the coupling is k_gc (1 - loss) (1 + (eps_gc + d_eps) cos(z (w t + phi_2))). The one formula of the
+    kernel (spline_delta) and the analytic signatures (model/signatures.py)."""
+    return 1.0 - kgc_loss, eps_gc + d_eps
+
+
+@jit_inline
 def spline_delta(fault_par: FloatArray, kgc: float, eps_gc: float, mesh: float, t: float, healthy: float) -> float:
     """K(t) - K of the spline coupling in N*m/rad: `healthy` (k_gc eps_gc cos, A-S2) before the onset; after
     it k_gc [(1 - loss)(1 + (eps_gc + d_eps) cos) - 1] (F-S1, F-S2), the worn k_gc(t) less the constant K."""
     loss, deps = fault_par[F_SPL_LOSS], fault_par[F_SPL_DEPS]
     worn = (loss > 0.0 or deps > 0.0) and t >= fault_par[F_SPL_ONSET]
-    delta: float = kgc * ((1.0 - loss) * (1.0 + (eps_gc + deps) * mesh) - 1.0) if worn else healthy
+    factor, eps = worn_spline(loss, eps_gc, deps)
+    delta: float = kgc * (factor * (1.0 + eps * mesh) - 1.0) if worn else healthy
     return delta

@@ -15,8 +15,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
-from roadheader_twin.model.equilibrium import cage_averaged_tangent
-from roadheader_twin.model.rotor import Rotor, lateral_load_vector, mean_head_load
+from roadheader_twin.model.rotor import Rotor
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -48,13 +47,9 @@ class ModalResult:
 
 def linearised_stiffness(rotor: Rotor) -> FloatArray:
     """K plus the cage-averaged bearing tangent at the mean-load equilibrium."""
-    ra, rb, _ = mean_head_load(rotor.loads)
     k = rotor.stiffness.copy()
     lateral = rotor.dofs.lateral
-    k_lat = k[np.ix_(lateral, lateral)]
-    load = lateral_load_vector(ra, rb, rotor.dofs)
-    _, tangent = cage_averaged_tangent(k_lat, rotor.bearings, load, pairs=rotor.dofs.bearings_lateral())
-    k[np.ix_(lateral, lateral)] += tangent
+    k[np.ix_(lateral, lateral)] += rotor.equilibrium.tangent
     return k
 
 

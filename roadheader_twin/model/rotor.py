@@ -15,6 +15,7 @@ the bearing dampers c1, c2 between spindle and shell.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -24,6 +25,7 @@ import numpy.typing as npt
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.errors import TwinError
 from roadheader_twin.model.bearing import Bearing, make_bearing
+from roadheader_twin.model.coupling import add_coupling
 from roadheader_twin.model.dofs import (
     N_DOF,
     PHI1,
@@ -41,7 +43,7 @@ from roadheader_twin.model.dofs import (
     DofSet,
     dof_set,
 )
-from roadheader_twin.model.equilibrium import EquilibriumError, cage_averaged_tangent
+from roadheader_twin.model.equilibrium import EquilibriumError, cage_averaged
 from roadheader_twin.model.loads import LoadModel, head_loads, load_model
 from roadheader_twin.model.slots import N_PAR
 from roadheader_twin.model.system import external_force
@@ -78,6 +80,11 @@ class Rotor:
     dofs: DofSet = ROTOR_DOFS  # the 9 DOFs of eq 22, or 11 with the shell (S-H1)
     shell_damping: float = 0.0  # c_s in N*s/m (S-H3), 0 without the shell
 
+    @functools.cached_property
+    def equilibrium(self) -> MeanLoadEquilibrium:
+        """The mean-load equilibrium of this K and these bearings, solved once per Rotor (build_rotor's)."""
+        return mean_load_equilibrium(self.stiffness, self.bearings, self.loads, self.dofs)
+
     @property
     def omega(self) -> float:
         """Head speed in rad/s."""
@@ -100,10 +107,7 @@ def stiffness_matrix(kb: float, kt: float, kgc: float, kh: float) -> FloatArray:
         (PHI1, PHI2, kt),
         (PHI2, PHIH, kgc),
     ):
-        k[a, a] += value
-        k[b, b] += value
-        k[a, b] -= value
-        k[b, a] -= value
+        add_coupling(k, a, b, value)
     return k
 
 
@@ -141,6 +145,33 @@ def mean_head_load(model: LoadModel, samples: int = 7200) -> tuple[float, float,
     return float(ra.mean()), float(rb.mean()), float(m.mean())
 
 
+@dataclass(frozen=True)
+class MeanLoadEquilibrium:
+    """The rotor under its mean head load, averaged over the cage phases of one roller pitch (A-N5, A-D1), on
+    the lateral DOFs (dofs.lateral order): the one solve behind c1, c2, the modes and the load zones."""
+
+    q_lat: FloatArray = field(repr=False)  # m
+    tangent: FloatArray = field(repr=False)  # N/m, the bearings' cage-averaged tangent
+    bearing_force: FloatArray = field(repr=False)  # N, F_b: +F on each journal, -F on its outer ring (shell)
+    load: FloatArray = field(repr=False)  # N, the mean head load (Rb on x_h, Ra on y_h)
+
+    def bearing_load(self, pairs: tuple[tuple[int, int, int, int], ...], bearing: int) -> tuple[float, float]:
+        """(Fx, Fy) in N that the journal of bearing `bearing` (0: b1, 1: b2) puts on its rollers."""
+        ix, iy, _, _ = pairs[bearing]
+        return float(self.bearing_force[ix]), float(self.bearing_force[iy])
+
+
+def mean_load_equilibrium(
+    stiffness: FloatArray, bearings: tuple[Bearing, ...], loads: LoadModel, dofs: DofSet
+) -> MeanLoadEquilibrium:
+    """Solve the cage-averaged static equilibrium under the revolution-mean head load (A-N5, A-D1)."""
+    ra, rb, _ = mean_head_load(loads)
+    k_lat = stiffness[np.ix_(dofs.lateral, dofs.lateral)]
+    load = lateral_load_vector(ra, rb, dofs)
+    q_lat, tangent, force = cage_averaged(k_lat, bearings, load, pairs=dofs.bearings_lateral())
+    return MeanLoadEquilibrium(q_lat, tangent, force, load)
+
+
 def lateral_load_vector(ra: float, rb: float, dofs: DofSet = ROTOR_DOFS) -> FloatArray:
     """The head load on the lateral DOFs (dofs.lateral): Rb along x_h, Ra along y_h (system.external_force)."""
     force = np.zeros(dofs.n)
@@ -154,13 +185,10 @@ def on_shell(matrix: FloatArray, ground: float, relative: tuple[float, float]) -
     out = np.zeros((N_DOF + 2, N_DOF + 2))
     out[:N_DOF, :N_DOF] = matrix
     for s in (XS, YS):
-        out[s, s] += ground
+        add_coupling(out, s, -1, ground)
     for (x, y), value in zip(((X1, Y1), (X2, Y2)), relative, strict=True):
         for a, s in ((x, XS), (y, YS)):
-            out[a, a] += value
-            out[s, s] += value
-            out[a, s] -= value
-            out[s, a] -= value
+            add_coupling(out, a, s, value)
     return out
 
 
@@ -200,13 +228,12 @@ def build_rotor(config: TwinConfig) -> Rotor:
         c_s = 2.0 * shell.xi_s * math.sqrt(shell.k_s * (shell.m_s + r.m1 + r.m2 + r.mh))
     scale = config.bearings.kc_scale
     bearings = (make_bearing(config.bearings.b1, scale), make_bearing(config.bearings.b2, scale))
-    ra, rb, _ = mean_head_load(model)
-    k_lat = stiffness[np.ix_(dofs.lateral, dofs.lateral)]
     pairs = dofs.bearings_lateral()
     try:
-        _, tangent = cage_averaged_tangent(k_lat, bearings, lateral_load_vector(ra, rb, dofs), pairs=pairs)
+        equilibrium = mean_load_equilibrium(stiffness, bearings, model, dofs)
     except EquilibriumError as error:
         raise EquilibriumError(f"{error} under the mean head load, with {lateral_keys(config)}") from None
+    tangent = equilibrium.tangent
     k1, k2 = (0.5 * (tangent[ix, ix] + tangent[iy, iy]) for ix, iy, _, _ in pairs)
     c1 = 2.0 * r.xi_bearing * math.sqrt(k1 * r.m1)
     c2 = 2.0 * r.xi_bearing * math.sqrt(k2 * r.m2)
@@ -217,7 +244,7 @@ def build_rotor(config: TwinConfig) -> Rotor:
     else:
         damping = damping_matrix(c1, c2, conn, c_m)
     check_system(config, mass, stiffness, damping)
-    return Rotor(
+    rotor = Rotor(
         mass=mass,
         stiffness=stiffness,
         damping=damping,
@@ -234,3 +261,5 @@ def build_rotor(config: TwinConfig) -> Rotor:
         dofs=dofs,
         shell_damping=c_s,
     )
+    rotor.__dict__["equilibrium"] = equilibrium  # the cached_property's value: solved once (a replaced Rotor,
+    return rotor  # e.g. with worn bearings, solves its own)

@@ -28,12 +28,11 @@ import numpy.typing as npt
 
 from roadheader_twin.config import BearingConfig, TwinConfig
 from roadheader_twin.model.bearing import make_bearing
-from roadheader_twin.model.dofs import LATERAL
-from roadheader_twin.model.equilibrium import cage_averaged_tangent
-from roadheader_twin.model.faults import active_faults, bearing_config
+from roadheader_twin.model.coupling import add_coupling
+from roadheader_twin.model.faults import active_faults, bearing_config, worn_spline
 from roadheader_twin.model.loads import head_loads
 from roadheader_twin.model.modes import Mode, linearised_stiffness, modal_analysis
-from roadheader_twin.model.rotor import Rotor, build_rotor, lateral_load_vector, mean_head_load
+from roadheader_twin.model.rotor import Rotor, build_rotor
 
 ComplexArray = npt.NDArray[np.complex128]
 XH, YH, X1, Y1, X2, Y2, PHI2, PHIH = 6, 7, 0, 1, 3, 4, 5, 8  # eq 22
@@ -170,7 +169,8 @@ def spline_mesh_response(config: TwinConfig, rotor: Rotor | None = None) -> Line
     in eps: the modulated stiffness acting on the mean twist Mbar / k_gc. k_gc lost lowers the mean k_gc in
     the linearisation."""
     worn = spline_worn_rotor(config, rotor)
-    eps = config.rotor.eps_gc + config.faults.spline_wear.eps_gc
+    wear = config.faults.spline_wear
+    _, eps = worn_spline(wear.kgc_loss, config.rotor.eps_gc, wear.eps_gc)
     torque = eps * worn.mean_torque
     load = np.zeros(9, dtype=np.complex128)
     load[PHI2], load[PHIH] = -torque, torque
@@ -183,12 +183,10 @@ def spline_worn_rotor(config: TwinConfig, rotor: Rotor | None = None) -> Rotor:
     loss = config.faults.spline_wear.kgc_loss
     if loss == 0.0:
         return rotor
-    delta = -loss * rotor.kgc
+    factor, _ = worn_spline(loss, config.rotor.eps_gc, config.faults.spline_wear.eps_gc)
+    delta = rotor.kgc * factor - rotor.kgc
     k = rotor.stiffness.copy()
-    k[PHI2, PHI2] += delta
-    k[PHIH, PHIH] += delta
-    k[PHI2, PHIH] -= delta
-    k[PHIH, PHI2] -= delta
+    add_coupling(k, PHI2, PHIH, delta)
     return dataclasses.replace(rotor, stiffness=k, kgc=rotor.kgc + delta)
 
 
@@ -212,11 +210,10 @@ def bearing_modes(config: TwinConfig, clearance: float, rotor: Rotor | None = No
 
 
 def load_zone_angle(config: TwinConfig, bearing: str, rotor: Rotor | None = None) -> float:
-    """Centre of the load zone of `bearing` in rad (CCW from +x): the direction of its journal's displacement
-    at the mean-load equilibrium, where the rollers carry the load (eq 17). F-D5's `auto`."""
+    """Centre of the load zone of `bearing` in rad (CCW from +x): the direction of the force its journal puts on
+    the rollers at the mean-load equilibrium (eq 17, cage-averaged), F-D5's `auto`. That force follows the
+    journal's deflection relative to its outer ring, on the shell when the shell is on (S-H2), not the journal's
+    displacement: the shell moves with the whole rotor."""
     rotor = rotor if rotor is not None else build_rotor(config)
-    ra, rb, _ = mean_head_load(rotor.loads)
-    k_lat = rotor.stiffness[np.ix_(LATERAL, LATERAL)]
-    q_lat, _ = cage_averaged_tangent(k_lat, rotor.bearings, lateral_load_vector(ra, rb))
-    ix, iy = {"b1": (0, 1), "b2": (2, 3)}[bearing]
-    return math.atan2(float(q_lat[iy]), float(q_lat[ix]))
+    fx, fy = rotor.equilibrium.bearing_load(rotor.dofs.bearings_lateral(), {"b1": 0, "b2": 1}[bearing])
+    return math.atan2(fy, fx)

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from roadheader_twin.model.coupling import add_coupling
 from roadheader_twin.model.dofs import (
     LOAD_TORQUE_DOF,
     MESH_GC,
@@ -75,11 +76,7 @@ def stiffness_at(stiffness: FloatArray, mesh_couplings: npt.NDArray[np.int64], p
     mesh_deltas(par, mesh, deltas)
     spline_wear_deltas(par[P_FAULTS:], par, mesh, t, deltas)
     for a, b, kind in mesh_couplings:
-        delta = deltas[kind]
-        k[a, a] += delta
-        k[b, b] += delta
-        k[a, b] -= delta
-        k[b, a] -= delta
+        add_coupling(k, int(a), int(b), float(deltas[kind]))
     return k
 
 

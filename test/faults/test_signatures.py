@@ -14,7 +14,7 @@ from roadheader_twin.channels import Channel
 from roadheader_twin.config import load_config
 from roadheader_twin.model import signatures as sig
 from roadheader_twin.model.faults import active_faults, clearance_at, dent_depth, wrap_angle
-from roadheader_twin.model.rotor import build_rotor
+from roadheader_twin.model.rotor import build_rotor, mean_head_load
 
 FR = 55.0 / 60.0  # E-T5
 
@@ -114,3 +114,24 @@ def test_compare_labels_the_fault_lines_of_the_runs_configuration() -> None:
     plain = find_psd_peaks(welch_psd(channel), lines=candidate_lines(healthy))
     assert not any("BPFI" in p.label or "unbalance" in p.label for p in plain)
     assert "BPFI b1" in condition.describe()["fault_lines"]
+
+
+def test_load_zone_with_the_shell_is_the_bearing_force_direction_by_hand() -> None:
+    """Statics by hand (eqs 23-31, S-H1, S-H2): the spring k_b carries all of bearing 1's load, so the journal of
+    b1 pushes its rollers with F1 = k_b (q2 - q1); b2 takes the rest, F1 + F2 = (Rb, Ra), the mean head load;
+    the shell, held by k_s alone, moves by (Rb, Ra) / k_s. The load zone is F's direction - the same as without
+    the shell, which only translates the rotor - not the direction of the journal's own displacement."""
+    config = load_config("fp6", ["shell.enabled=true"])
+    rotor = build_rotor(config)
+    q = rotor.equilibrium.q_lat  # x1 y1 x2 y2 xh yh xs ys
+    ra, rb, _ = mean_head_load(rotor.loads)
+    kb = config.rotor.kb
+    f1 = np.array([kb * (q[2] - q[0]), kb * (q[3] - q[1])])
+    f2 = np.array([rb, ra]) - f1
+    assert sig.load_zone_angle(config, "b1", rotor) == pytest.approx(math.atan2(f1[1], f1[0]), abs=1e-9)
+    assert sig.load_zone_angle(config, "b2", rotor) == pytest.approx(math.atan2(f2[1], f2[0]), abs=1e-9)
+    np.testing.assert_allclose(q[6:], np.array([rb, ra]) / config.shell.k_s, rtol=1e-9)
+    plain = load_config("fp6")
+    for bearing in ("b1", "b2"):
+        without = sig.load_zone_angle(plain, bearing)
+        assert sig.load_zone_angle(config, bearing, rotor) == pytest.approx(without, abs=1e-9)
