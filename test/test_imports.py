@@ -1,8 +1,9 @@
-"""The package's import graph: no cycles at import time, and a core that imports no ROS (nor the applications).
+"""The package's import graph: no cycles, and a core that imports no ROS (nor the applications).
 
-Read with ast from the source, so a lazy import inside a function counts for the core rule (the core must not
-need ROS even on a rare path); for cycles only what runs at import time counts (module level, outside
-`if TYPE_CHECKING:`), since that is what can fail with a partially initialised module.
+Read with ast from the source, so a lazy import inside a function counts as much as one at module level (and an
+`if TYPE_CHECKING:` one too): a cycle kept alive by a lazy import is still a layering cycle, and the core must not
+need ROS even on a rare path. The core is every top-level module and package of roadheader_twin except the
+applications listed in APPLICATIONS (derived from the tree, so a new or renamed core file is checked).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "roadheader_twin"
-CORE = ("model", "config.py", "sensor.py", "blocks.py", "channels.py", "analysis", "monitor")
+APPLICATIONS = ("ros", "commands", "dashboard", "sweep", "calibrate", "cli.py", "__init__.py")  # may use ROS / apps
 # ROS client libraries and message packages; the package's ROS layer and its applications
 FORBIDDEN = re.compile(
     r"(rclpy|rosidl\w*|\w+_msgs|builtin_interfaces|std_srvs|roadheader_twin\.(ros|commands|dashboard|sweep|calibrate))"
@@ -120,18 +121,42 @@ def test_the_checks_find_what_they_look_for() -> None:
     assert [bool(FORBIDDEN.match(n)) for n in hits + misses] == [True] * len(hits) + [False] * len(misses)
 
 
-def test_no_import_cycles_at_import_time() -> None:
-    graph = {
-        module: {own for name in _imported(module, True) if (own := _own_module(name)) not in (None, module)}
+def _graph(import_time_only: bool) -> dict[str, set[str]]:
+    return {
+        module: {own for name in _imported(module, import_time_only)
+                 if (own := _own_module(name)) not in (None, module)}
         for module in MODULES
     }
+
+
+def _top_level(path: Path) -> str:
+    return path.relative_to(PACKAGE).parts[0]
+
+
+def test_no_import_cycles_lazy_imports_included() -> None:
+    graph = _graph(import_time_only=False)
     assert len(graph) >= 100
     assert sum(len(edges) for edges in graph.values()) >= 300
     assert _cycles(graph) == []
 
 
+def test_the_lazy_graph_is_the_import_time_graph_plus_the_lazy_edges() -> None:
+    """Guard the guard: the lazy graph holds every import-time edge and more (the function-level imports)."""
+    eager, lazy = _graph(import_time_only=True), _graph(import_time_only=False)
+    assert all(eager[m] <= lazy[m] for m in MODULES)
+    assert sum(map(len, lazy.values())) > sum(map(len, eager.values()))
+
+
+def test_the_core_is_derived_from_the_tree() -> None:
+    tops = {_top_level(path) for path in MODULES.values()}
+    assert set(APPLICATIONS) <= tops, sorted(set(APPLICATIONS) - tops)  # no application listed that is gone
+    assert {"model", "config", "channels.py", "sensor.py", "simulate.py", "analysis", "monitor", "io"} <= tops - set(
+        APPLICATIONS
+    )
+
+
 def test_the_core_imports_no_ros_and_no_application() -> None:
-    core = [path for path in MODULES.values() if path.relative_to(PACKAGE).parts[0] in CORE]
+    core = [path for path in MODULES.values() if _top_level(path) not in APPLICATIONS]
     offending = sorted(
         (_module_name(path), name)
         for path in core

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -25,7 +23,6 @@ from roadheader_twin.calibrate.errors import CalibrationError
 from roadheader_twin.calibrate.features import RESOLUTION_HZ
 from roadheader_twin.calibrate.objective import (
     SIGMA_FLOOR,
-    Candidate,
     Objective,
     Problem,
     entries_of,
@@ -33,13 +30,13 @@ from roadheader_twin.calibrate.objective import (
     reference_sigma,
     weights_from,
 )
-from roadheader_twin.calibrate.optimizer import FD_STEP, MAX_STEPS, FitResult, fit, jacobian
+from roadheader_twin.calibrate.optimizer import FD_STEP, fit, jacobian
+from roadheader_twin.calibrate.outcome import CalibrationOutcome, CalibrationRequest
+from roadheader_twin.calibrate.outputs.writer import write_outputs
 from roadheader_twin.calibrate.parameters import fit_parameters
 from roadheader_twin.calibrate.progress import CalibrationProgress
 from roadheader_twin.calibrate.targets import load_targets
 from roadheader_twin.calibrate.uncertainty import (
-    Covariance,
-    ParameterEstimate,
     combine,
     covariance,
     estimates,
@@ -50,7 +47,6 @@ from roadheader_twin.errors import PathError, TwinError
 from roadheader_twin.model.step_control import resolve_step
 from roadheader_twin.sweep.design import STEP_DEFAULT
 from roadheader_twin.sweep.engine import SweepEngine
-from roadheader_twin.sweep.task import Row
 
 MIN_SEEDS = 2  # the seed scatter needs two runs per candidate
 
@@ -59,44 +55,6 @@ class StartFailedError(TwinError):
     """The start candidate's runs diverged or failed: nothing to calibrate from (exit 3)."""
 
     exit_code = 3
-
-
-@dataclass(frozen=True)
-class CalibrationRequest:
-    """The command line of a calibration."""
-
-    condition: str
-    reference: str
-    out: Path
-    overrides: tuple[str, ...] = ()
-    mapping: tuple[tuple[str, str], ...] = ()
-    fits: tuple[str, ...] = ()
-    seeds: int = 4
-    duration: float = 20.0
-    workers: int | None = None
-    scheduler: str | None = None
-    starts: int = 1
-    max_steps: int = MAX_STEPS
-    progress: bool = True
-
-
-@dataclass
-class CalibrationOutcome:
-    """Everything the outputs are written from."""
-
-    request: CalibrationRequest
-    problem: Problem
-    config: TwinConfig
-    step: dict[str, Any]
-    start: Candidate
-    fit: FitResult
-    estimates: list[ParameterEstimate]
-    covariance: Covariance
-    sigma_final: np.ndarray[Any, Any]
-    history: list[Candidate]
-    spectra: dict[str, list[Row]]  # "before" / "after": one row per seed with the full PSDs
-    wall_s: float
-    files: dict[str, Path] = field(default_factory=dict)
 
 
 def _pinned_step(config: TwinConfig) -> tuple[list[str], dict[str, Any]]:
@@ -172,7 +130,5 @@ def calibrate(request: CalibrationRequest) -> CalibrationOutcome:
     outcome = CalibrationOutcome(request, problem, config, _optimum_step(config, best.values, step), start,
                                  result, found, cov, sigma_final, list(objective.history),
                                  {"before": before, "after": after}, time.perf_counter() - started)
-    from roadheader_twin.calibrate.outputs.writer import write_outputs
-
     outcome.files = write_outputs(outcome)
     return outcome

@@ -18,6 +18,7 @@ from roadheader_twin.config.loading import (
     parse_override,
     resolve_condition,
 )
+from roadheader_twin.config.resolved_channels import SensorChannel, sensor_channels
 from roadheader_twin.config.schema import (
     BASE_FILE,
     CONDITIONS,
@@ -52,8 +53,10 @@ __all__ = [
     "BASE_FILE", "CONDITIONS", "FAULT_BEARINGS", "MAX_YAML_BYTES", "POINTS_SECTION", "SCHEMA", "SECTIONS",
     "BearingConfig", "BearingWearFault", "BearingsConfig", "DriveConfig", "FaultsConfig", "HeadConfig",
     "ImpactsConfig", "IntegratorConfig", "LoadConfig", "LostPicksFault", "RaceDefectFault", "RotorConfig",
-    "SensorConfig", "SensorPointConfig", "ShellConfig", "SplineWearFault", "TwinConfig", "UnbalanceFault",
+    "SensorChannel", "SensorConfig", "SensorPointConfig", "ShellConfig", "SplineWearFault", "TwinConfig",
+    "UnbalanceFault",
     "check_consistency", "config_dir", "config_from_file", "config_from_text", "config_value", "load_config",
-    "output_period", "parse_config_text", "parse_override", "resolve_condition", "sensor_point_dict", "spec",
+    "output_period", "parse_config_text", "parse_override", "resolve_condition", "sensor_channels",
+    "sensor_point_dict", "spec",
     "with_values", "yaml_load",
 ]

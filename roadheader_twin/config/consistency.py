@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from roadheader_twin.config.resolved_channels import sensor_channels
 from roadheader_twin.config.schema import POINTS_SECTION, BearingConfig, LoadConfig, SensorConfig, TwinConfig
 from roadheader_twin.errors import ConfigError
 
@@ -35,8 +36,6 @@ def check_consistency(config: TwinConfig) -> None:
     _check_sensor(sensor, output_period(config))
     _check_impacts(load)
     _check_faults(config)
-    from roadheader_twin.channels import sensor_channels
-
     sensor_channels(config)  # units and directions of the points resolve (ConfigError otherwise)
     for point in config.sensor_points:
         if point.body == "shell" and point.offset > config.shell.length:

@@ -28,7 +28,7 @@ from roadheader_twin.analysis.spectra import db_reference_text, to_db
 from roadheader_twin.calibrate.outputs.summary import mean_spectrum
 
 if TYPE_CHECKING:
-    from roadheader_twin.calibrate.session import CalibrationOutcome
+    from roadheader_twin.calibrate.outcome import CalibrationOutcome
 
 FILE = "report.html"
 PSD_XLIM = (0.5, 500.0)

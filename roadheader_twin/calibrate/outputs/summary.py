@@ -23,7 +23,7 @@ from roadheader_twin.io.lms.common import point_direction_from_name
 from roadheader_twin.sweep.task import Row
 
 if TYPE_CHECKING:
-    from roadheader_twin.calibrate.session import CalibrationOutcome
+    from roadheader_twin.calibrate.outcome import CalibrationOutcome
 
 FILE = "calibration.json"
 MAX_TWIN_PEAKS = 20

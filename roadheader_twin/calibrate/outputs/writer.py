@@ -11,7 +11,7 @@ from roadheader_twin.calibrate.outputs.summary import FILE, calibration_summary
 from roadheader_twin.output import write_json
 
 if TYPE_CHECKING:
-    from roadheader_twin.calibrate.session import CalibrationOutcome
+    from roadheader_twin.calibrate.outcome import CalibrationOutcome
 
 
 def write_outputs(outcome: CalibrationOutcome) -> dict[str, Path]:
