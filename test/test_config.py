@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from roadheader_twin.config import SCHEMA, config_dir, config_from_text, load_config, yaml_load
+from roadheader_twin.config import SCHEMA, config_dir, config_from_text, load_config, updated, yaml_load
 from roadheader_twin.errors import ConfigError
 
 TABLES = Path(__file__).resolve().parents[1] / "roadheader_twin" / "data" / "paper_tables.yaml"
@@ -188,3 +188,36 @@ def test_the_shipped_spec_tables_are_the_package_data() -> None:
     shipped = Path(__file__).resolve().parents[1] / "docs" / "spec" / "paper_tables.yaml"
     assert shipped.read_bytes() == TABLES.read_bytes()
     assert (shipped.parent / "MODEL.md").is_file()
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["rotor.xi_h=0.05"],
+        ["load.V_Z=0.31", "faults.unbalance.mass_eccentricity=50", "faults.unbalance.onset=5"],
+        ["shell.enabled=true", "shell.k_s=2e7"],
+        ["integrator.step_control=period_error", "load.alpha=auto", "faults.lost_picks.picks=[3, 4]"],
+        ["rotor.xi_h=0.05", "rotor.xi_h=0.07"],  # the last one wins, as in load_config
+    ],
+)
+def test_a_direct_update_equals_a_reload(overrides: list[str]) -> None:
+    """config.updated applies --set values to a loaded configuration without a round trip through a dict: the
+    result equals the reloaded configuration field for field (floats bit for bit)."""
+    base = load_config("fp10")
+    assert updated(base, overrides) == load_config("fp10", overrides)
+    assert updated(base, []) is base
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["rotor.xi_hh=1"], "--set rotor.xi_hh=1: unknown key 'rotor.xi_hh' (known here: m1,"),
+        (["rotor.xi_h=7"], "--set rotor.xi_h=7: rotor.xi_h = 7: out of range, allowed [0, 1]"),
+        (["integrator.dt=1e-3"], "integrator.dt = 0.001 s must divide load.dt"),
+        (["sensor_points.p.ax.xh=1"], "--set sensor_points.p.ax.xh=1: sensor points cannot change here"),
+    ],
+)
+def test_a_bad_direct_update_is_the_one_line_error_of_a_reload(overrides: list[str], message: str) -> None:
+    with pytest.raises(ConfigError) as caught:
+        updated(load_config("fp6"), overrides)
+    assert str(caught.value).startswith(message) and "\n" not in str(caught.value)

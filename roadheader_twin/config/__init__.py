@@ -17,6 +17,7 @@ from roadheader_twin.config.loading import (
     load_config,
     parse_override,
     resolve_condition,
+    updated,
 )
 from roadheader_twin.config.resolved_channels import SensorChannel, sensor_channels
 from roadheader_twin.config.schema import (
@@ -57,6 +58,6 @@ __all__ = [
     "UnbalanceFault",
     "check_consistency", "config_dir", "config_from_file", "config_from_text", "config_value", "load_config",
     "output_period", "parse_config_text", "parse_override", "resolve_condition", "sensor_channels",
-    "sensor_point_dict", "spec",
+    "sensor_point_dict", "spec", "updated",
     "with_values", "yaml_load",
 ]

@@ -14,6 +14,7 @@ from roadheader_twin.config.consistency import check_consistency
 from roadheader_twin.config.schema import BASE_FILE, CONDITIONS, OPTIONAL_DEFAULTS, POINTS_SECTION, TwinConfig
 from roadheader_twin.config.sensor_points import sensor_points_from
 from roadheader_twin.config.validate import SCHEMA, SECTIONS, build, check_value, flatten
+from roadheader_twin.config.values import with_values
 from roadheader_twin.config.yaml_text import parse_config_text, read_yaml, yaml_load
 from roadheader_twin.errors import ConfigError
 
@@ -86,12 +87,7 @@ def load_config(
                 points[key] = (value, source)
                 continue
             if key not in SCHEMA:
-                section = key.rsplit(".", 1)[0] if "." in key else ""
-                if key in SECTIONS:
-                    raise ConfigError(f"{source}: {key} is a section, not a value")
-                hint = [k for k in SCHEMA if k.startswith(section + ".")] if section in SECTIONS else []
-                known = ", ".join(k.rsplit(".", 1)[1] for k in hint) if hint else ", ".join(sorted(SECTIONS))
-                raise ConfigError(f"{source}: unknown key {key!r} (known here: {known})")
+                raise _unknown_key(key, source)
             merged[key] = (value, source)
     values: dict[str, Any] = {}
     for key in SCHEMA:
@@ -105,6 +101,37 @@ def load_config(
     config: TwinConfig = build(TwinConfig, values)
     check_consistency(config)
     return config
+
+
+def _unknown_key(key: str, source: str) -> ConfigError:
+    """The one-line error of a key that is not a configuration value (a section, a typo)."""
+    section = key.rsplit(".", 1)[0] if "." in key else ""
+    if key in SECTIONS:
+        return ConfigError(f"{source}: {key} is a section, not a value")
+    hint = [k for k in SCHEMA if k.startswith(section + ".")] if section in SECTIONS else []
+    known = ", ".join(k.rsplit(".", 1)[1] for k in hint) if hint else ", ".join(sorted(SECTIONS))
+    return ConfigError(f"{source}: unknown key {key!r} (known here: {known})")
+
+
+def updated(config: TwinConfig, overrides: Iterable[str]) -> TwinConfig:
+    """`config` with `--set KEY=VALUE` overrides, validated as load_config validates them (each value by
+    check_value, then check_consistency) and applied directly (dataclasses.replace): no round trip through a
+    dict and the YAML files. The result equals load_config(its condition, [..., *overrides]) field for field.
+    A sensor_points.* key is refused here (points change only through load_config); ConfigError, one line."""
+    values: dict[str, Any] = {}
+    for text in overrides:
+        key, value = parse_override(text)
+        source = f"--set {text}"
+        if key.startswith(POINTS_SECTION + "."):
+            raise ConfigError(f"{source}: sensor points cannot change here (only in the configuration's files)")
+        if key not in SCHEMA:
+            raise _unknown_key(key, source)
+        values[key] = check_value(key, value, source)
+    if not values:
+        return config
+    changed = with_values(config, values)
+    check_consistency(changed)
+    return changed
 
 
 def config_from_text(text: str, source: str) -> TwinConfig:

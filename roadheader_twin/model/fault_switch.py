@@ -17,11 +17,9 @@ from collections.abc import Sequence
 from typing import Any, Protocol
 
 from roadheader_twin.blocks import LoadBlock
-from roadheader_twin.config import TwinConfig, load_config, parse_override
+from roadheader_twin.config import TwinConfig, parse_override, updated
 from roadheader_twin.errors import ConfigError
 from roadheader_twin.model.faults import LostPicks, active_faults
-
-SOURCE = "running configuration"
 
 
 class FaultTarget(Protocol):
@@ -48,7 +46,7 @@ class FaultSwitch:
             if not key.startswith("faults."):
                 raise ConfigError(f"fault request {text!r}: only faults.* keys can change while the twin runs")
         base = self._pending[0] if self._pending is not None else self.config
-        changed = load_config(files=[], mappings=[(base.to_dict(), SOURCE)], overrides=list(overrides))
+        changed = updated(base, overrides)  # validated like --set, applied to the running configuration
         earlier = self._pending[1] if self._pending is not None else ()
         self._pending = (changed, (*earlier, *overrides))
         return changed

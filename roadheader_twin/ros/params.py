@@ -25,7 +25,7 @@ from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untype
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from roadheader_twin.config import SCHEMA, TwinConfig, load_config
+from roadheader_twin.config import SCHEMA, TwinConfig, config_value, load_config, updated
 from roadheader_twin.errors import ConfigError, TwinError
 from roadheader_twin.model.step_control import resolve_step
 
@@ -228,9 +228,9 @@ def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
         if value is not None and value != default:
             changed.append(f"{key}={_yaml_scalar(value)}")
     config = base
-    if changed:
+    if changed:  # the changed config.* values, then the overrides again (they win, as in load_config's order)
         try:
-            config = load_config(values["condition"], [*changed, *overrides])
+            config = updated(updated(base, changed), overrides)
         except ConfigError as error:
             raise ParameterError(_config_param_message(str(error), changed)) from None
     config = resolve_step(config)  # integrator.step_control: every node runs the step simulate would run
@@ -254,14 +254,12 @@ def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
 
 
 def _flat_config(config: TwinConfig) -> dict[str, Any]:
-    """Dotted key -> value of every configuration leaf ('auto' for an automatic alpha)."""
-    data = config.to_dict()
+    """Dotted key -> value of every configuration leaf as a parameter holds it ('auto' for an automatic value,
+    a list for a tuple)."""
     flat: dict[str, Any] = {}
     for key in SCHEMA:
-        value: Any = data
-        for part in key.split("."):
-            value = value[part]
-        flat[key] = value
+        value = config_value(config, key)
+        flat[key] = "auto" if value is None else list(value) if isinstance(value, tuple) else value
     return flat
 
 

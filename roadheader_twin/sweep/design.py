@@ -38,6 +38,7 @@ from roadheader_twin.config import (
     config_value,
     load_config,
     resolve_condition,
+    updated,
     with_values,
     yaml_load,
 )
@@ -182,11 +183,12 @@ def _strip_source(error: ConfigError, override: str) -> str:
     return text[len(prefix) :] if text.startswith(prefix) else text
 
 
-def _typed(condition: str, base: Sequence[str], key: str, raw: Any, option: str) -> Any:
-    """Validate one value of `key` as `--set` would; returns it as the configuration holds it."""
+def _typed(base: TwinConfig, key: str, raw: Any, option: str) -> Any:
+    """Validate one value of `key` on the sweep's base configuration as `--set` would (config.updated: no
+    reload of the condition per value); returns it as the configuration holds it."""
     override = f"{key}={format_value(raw)}"
     try:
-        config = load_config(condition, [*base, override])
+        config = updated(base, [override])
     except ConfigError as error:
         raise DesignError(f"{option}: {_strip_source(error, override)}") from None
     return config_value(config, key)
@@ -199,7 +201,7 @@ def _split_key(text: str, option: str, example: str) -> tuple[str, str]:
     return key.strip(), rest.strip()
 
 
-def parse_grid(text: str, condition: str, base: Sequence[str]) -> tuple[str, tuple[Any, ...]]:
+def parse_grid(text: str, base: TwinConfig) -> tuple[str, tuple[Any, ...]]:
     """`KEY=v1,v2,...` -> (key, validated values in the order given)."""
     option = f"--grid {text}"
     key, rest = _split_key(text, "--grid", "KEY=v1,v2,..., e.g. rotor.xi_h=0.03,0.05")
@@ -207,7 +209,7 @@ def parse_grid(text: str, condition: str, base: Sequence[str]) -> tuple[str, tup
     raws = [v.strip() for v in rest.split(",")]
     if any(not v for v in raws):
         raise DesignError(f"{option}: empty value in the list")
-    values = tuple(_typed(condition, base, key, yaml_load(raw), option) for raw in raws)
+    values = tuple(_typed(base, key, yaml_load(raw), option) for raw in raws)
     if len(set(map(repr, values))) != len(values):
         raise DesignError(f"{option}: a value is listed twice")
     return key, values
@@ -230,7 +232,7 @@ def parse_bounds(text: str) -> tuple[float, float] | None:
     return low, high
 
 
-def parse_sample(text: str, condition: str, base: Sequence[str]) -> SampledRange:
+def parse_sample(text: str, base: TwinConfig) -> SampledRange:
     """`KEY=LO:HI` -> the validated range of a continuous key (both bounds must be allowed values)."""
     option = f"--sample {text}"
     key, rest = _split_key(text, "--sample", "KEY=LO:HI, e.g. rotor.xi_h=0.02:0.08")
@@ -244,7 +246,7 @@ def parse_sample(text: str, condition: str, base: Sequence[str]) -> SampledRange
     if not low < high:
         raise DesignError(f"{option}: LO = {low:g} must be smaller than HI = {high:g}")
     for bound in (low, high):
-        _typed(condition, base, key, bound, option)
+        _typed(base, key, bound, option)
     return SampledRange(key, low, high)
 
 
@@ -267,11 +269,10 @@ def _unit_points(method: str, dims: int, samples: int, sensitivity: bool) -> tup
         return sobol.random(samples), "sobol"
 
 
-def _base_config(condition: str, overrides: Sequence[str]) -> tuple[list[str], TwinConfig]:
-    """The overrides every run starts with (the sweep's step default, then --set) and their configuration."""
-    base = [STEP_DEFAULT, *overrides]
+def _base_config(condition: str, overrides: Sequence[str]) -> TwinConfig:
+    """The configuration every run starts from: the condition with the sweep's step default, then --set."""
     try:
-        return base, load_config(condition, base)
+        return load_config(condition, [STEP_DEFAULT, *overrides])
     except ConfigError as error:
         raise DesignError(str(error)) from None
 
@@ -286,9 +287,9 @@ def build_design(
     sensitivity: bool = False,
 ) -> Design:
     """Parse and validate the design options; every point is checked for consistency before any run."""
-    base, base_config = _base_config(condition, overrides)
-    grid_axes = [parse_grid(text, condition, base) for text in grid]
-    ranges = [parse_sample(text, condition, base) for text in sample]
+    base_config = _base_config(condition, overrides)
+    grid_axes = [parse_grid(text, base_config) for text in grid]
+    ranges = [parse_sample(text, base_config) for text in sample]
     keys = [key for key, _ in grid_axes] + [r.key for r in ranges]
     repeated = sorted({k for k in keys if keys.count(k) > 1})
     if repeated:
@@ -392,7 +393,7 @@ def design_from_points(
     condition: str, overrides: Sequence[str], points: Sequence[Mapping[str, Any]]
 ) -> Design:
     """A design of explicit parameter sets (calibration candidates), validated like --grid values."""
-    base, base_config = _base_config(condition, overrides)
+    base_config = _base_config(condition, overrides)
     keys = tuple(dict.fromkeys(key for point in points for key in point))
     typed: list[tuple[tuple[str, Any], ...]] = []
     configs = []
@@ -403,7 +404,7 @@ def design_from_points(
         for key in keys:
             option = f"parameter set {index}: {key}={format_value(point[key])}"
             _check_key(key, option)
-            values.append((key, _typed(condition, base, key, point[key], option)))
+            values.append((key, _typed(base_config, key, point[key], option)))
         try:
             configs.append(with_values(base_config, dict(values)))
             check_consistency(configs[-1])
