@@ -33,13 +33,15 @@ import time
 from pathlib import Path
 from typing import Any
 
+from roadheader_twin.config import load_config, sensor_channels
 from roadheader_twin.sweep.design import RunSpec, SweepSettings, build_design, build_table, config_digest
 from roadheader_twin.sweep.engine import SweepEngine
 from roadheader_twin.sweep.runner import compute_rows, write_results
 from roadheader_twin.sweep.store import RunStore, row_schema
-from roadheader_twin.sweep.task import FLOAT_COLUMNS, Row, empty_row
+from roadheader_twin.sweep.task import Row, empty_row, float_columns
 
 EXTRAPOLATE_WORKERS = (1, 2, 4, 8, 16, 32, 64)
+FP6_CHANNELS = tuple(c.name for c in sensor_channels(load_config("fp6")))  # the synthetic rows' columns
 EXTRAPOLATE_RUNS = (200, 1000, 10_000)
 
 
@@ -98,7 +100,7 @@ def extrapolate(reference: dict[str, Any]) -> list[dict[str, Any]]:
 def synthetic_row(settings: SweepSettings, spec: RunSpec) -> Row:
     """A full-width row without a simulation (for the driver memory measurement)."""
     row = empty_row(spec, "ok", "")
-    for i, name in enumerate(FLOAT_COLUMNS):
+    for i, name in enumerate(float_columns(FP6_CHANNELS)):
         row[name] = float(spec.seed * 1000 + i)
     return row
 

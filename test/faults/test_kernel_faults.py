@@ -16,12 +16,10 @@ from roadheader_twin.blocks import StateBlock
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.model import signatures
 from roadheader_twin.model.bearing import bearing_force, make_bearing
-from roadheader_twin.model.dofs import LATERAL, PHIH, X2, XH, YH
-from roadheader_twin.model.equilibrium import cage_averaged_tangent
+from roadheader_twin.model.dofs import PHIH, X2, XH, YH
 from roadheader_twin.model.faults import fault_parameters, roller_gaps
 from roadheader_twin.model.integrator import RotorIntegrator
 from roadheader_twin.model.loads import LoadGenerator
-from roadheader_twin.model.rotor import lateral_load_vector, mean_head_load
 from roadheader_twin.model.step_control import resolve_step
 
 REVOLUTIONS = 8  # 8.73 s at fp6: one bin = f_r / 8 = 0.115 Hz, below the f_r sideband spacing
@@ -190,11 +188,8 @@ def test_bearing_wear_lowers_the_x2_mode_as_the_linearised_modes_predict(clearan
 
 def mean_load_journal(config: TwinConfig, clearance: float) -> np.ndarray:
     """(x2, y2) in m of the cage-averaged static equilibrium under the mean load with b2 at `clearance` (A-D1)."""
-    rotor = signatures.worn_rotor(config, clearance)
-    ra, rb, _ = mean_head_load(rotor.loads)
-    k_lat = rotor.stiffness[np.ix_(LATERAL, LATERAL)]
-    q_lat, _ = cage_averaged_tangent(k_lat, rotor.bearings, lateral_load_vector(ra, rb))
-    return np.asarray(q_lat[2:4])
+    rotor = signatures.worn_rotor(config, clearance)  # a replaced Rotor solves its own equilibrium
+    return np.asarray(rotor.equilibrium.q_lat[2:4])
 
 
 def test_bearing_wear_at_a_rate_moves_the_journal_to_the_worn_equilibrium() -> None:

@@ -74,14 +74,9 @@ def test_tangent_matches_finite_differences(bearings, seed: int) -> None:
 
 def test_static_deflections_are_those_of_a_b3() -> None:
     """With Table 1's k_c the static radial deflections are 0.50-0.56 mm (fp6) and 0.83-0.96 mm (fp10)."""
-    from roadheader_twin.model.dofs import LATERAL
-    from roadheader_twin.model.equilibrium import cage_averaged_tangent
-    from roadheader_twin.model.rotor import build_rotor, lateral_load_vector, mean_head_load
+    from roadheader_twin.model.rotor import build_rotor
 
     for condition, low, high in (("fp6", 0.50e-3, 0.56e-3), ("fp10", 0.83e-3, 0.96e-3)):
-        rotor = build_rotor(load_config(condition))
-        ra, rb, _ = mean_head_load(rotor.loads)
-        k_lat = rotor.stiffness[np.ix_(LATERAL, LATERAL)]
-        q, _ = cage_averaged_tangent(k_lat, rotor.bearings, lateral_load_vector(ra, rb))
+        q = build_rotor(load_config(condition)).equilibrium.q_lat  # the rotor's one mean-load solve
         radial = [math.hypot(q[0], q[1]), math.hypot(q[2], q[3])]
         assert all(low - 0.01e-3 <= r <= high + 0.01e-3 for r in radial), (condition, radial)
