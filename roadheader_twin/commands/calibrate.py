@@ -14,7 +14,8 @@ DEFAULT_SEEDS = 4
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Validate everything, fit, write DIR/calibrated.yaml, DIR/calibration.json and DIR/report.html."""
-    from roadheader_twin.calibrate.session import CalibrationRequest, calibrate
+    from roadheader_twin.calibrate.outcome import CalibrationRequest
+    from roadheader_twin.calibrate.session import calibrate
 
     request = CalibrationRequest(
         condition=args.condition, reference=args.reference, out=Path(args.out), overrides=tuple(args.overrides),

@@ -117,3 +117,18 @@ def test_explicit_parameter_sets_are_validated() -> None:
         design_from_points("fp6", (), [{"rotor.xi_h": 0.03}, {"rotor.xi_h": 3.0}])
     with pytest.raises(DesignError, match=r"parameter set 0: has keys \[.rotor.xi_h.\], expected"):
         design_from_points("fp6", (), [{"rotor.xi_h": 0.03}, {"load.V_Z": 0.2}])
+
+
+def test_the_channels_are_the_union_of_the_points_sensor_channels() -> None:
+    """A sweep's channel set (its columns) comes from the configuration of every design point: an added
+    sensor point and the shell's points join; a point without the shell simply lacks those."""
+    plain = build_design("fp6", ())
+    assert plain.channel_names == (
+        "head.ax", "head.ay", "spindle2.ax", "spindle2.ay", "spindle1.ax", "spindle1.ay", "head.alpha")
+    grid = build_design("fp6", ("sensor_points.mid.ay.y2=1.0",), grid=["shell.enabled=false,true"])
+    assert grid.channel_names == (*plain.channel_names, "mid.ay", "shell.ax", "shell.ay", "cutting_arm.ay")
+    assert grid.describe()["channels"] == list(grid.channel_names)
+    units = {c.name: c.unit for c in grid.channels}
+    assert units["head.alpha"] == "rad/s^2" and units["cutting_arm.ay"] == "m/s^2"
+    explicit = design_from_points("fp6", ("shell.enabled=true",), [{"rotor.xi_h": 0.03}])
+    assert "shell.ax" in explicit.channel_names
