@@ -20,9 +20,11 @@ from roadheader_twin.commands.common import (
     domain_id,
     out_path,
     positive_float,
+    ros_namespace,
     seed,
     tcp_port,
 )
+from roadheader_twin.topics import NAMESPACE
 
 
 def duration_or_unbounded(text: str) -> float:
@@ -72,6 +74,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=list(args.monitor_params),
+        namespace=args.namespace,
     )
     return run_bringup(options).exit_code
 
@@ -92,6 +95,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="analysed sim time in s (default 20); inf: run paced until Ctrl-C (exit 130)",
     )
     up.add_argument("--seed", type=seed, default=1, help="random seed >= 0 (A-N5, default 1)")
+    up.add_argument("--namespace", type=ros_namespace, default=NAMESPACE,
+                    help=f"namespace of every node and topic (default {NAMESPACE}; /machine: the machine emulator)")
     up.add_argument(
         "--mode",
         choices=("paced", "fast"),

@@ -67,9 +67,9 @@ class RotorSimulatorNode(BlockStage):
         self._clock_start: float | None = None
         self._clock_done = False
         self._next_out = 0  # index of the next rotor output sample
-        self.add_output(topics.ROTOR_STATE, RotorState, "block", 2 if self.fast else 1)
-        self.add_output(topics.CLOCK, Clock, "clock", 0)
-        self.add_output(topics.FAULT_EVENTS, String, "block", 0, stream=False)
+        self.add_output(topics.ROTOR_STATE, 2 if self.fast else 1)
+        self.add_output(topics.CLOCK)
+        self.add_output(topics.FAULT_EVENTS)
         self.add_on_set_parameters_callback(self._on_fault_request)
         if not self.fast:
             self.poll_timer(POLL_S, self._release_ticks)  # no ticks before the first state: sleeps while waiting

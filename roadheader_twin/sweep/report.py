@@ -21,10 +21,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from roadheader_twin.channels import ACCELERATION_CHANNELS
 from roadheader_twin.sweep.design import RunTable
 from roadheader_twin.sweep.summary import rows_by_point
-from roadheader_twin.sweep.task import CHANNELS, Row, stat_column
+from roadheader_twin.sweep.task import Row, stat_column
 
 Z95 = 1.96
 MAX_HISTOGRAM_POINTS = 6
@@ -37,8 +36,17 @@ STYLE = (
 )
 
 
-def _unit(channel: str) -> str:
-    return ACCELERATION_CHANNELS[channel][2]
+def _unit(table: RunTable, channel: str) -> str:
+    return next((c.unit for c in table.design.channels if c.name == channel), "")
+
+
+def _panels(count: int) -> tuple[Any, Any]:
+    """A figure with one panel per channel and a last one for the legend, four panels a row."""
+    rows = max(2, math.ceil((count + 1) / 4))
+    fig, axes = _subplots(rows, 4, (13, 3 * rows))
+    for ax in axes.flat[count:-1]:
+        ax.axis("off")
+    return fig, axes
 
 
 # Fixed margins instead of layout="constrained" and bbox_inches="tight": those drew every figure two to three
@@ -46,9 +54,9 @@ def _unit(channel: str) -> str:
 MARGIN_IN = {"left": 0.9, "right": 0.15, "bottom": 0.65, "top": 0.35}  # inches: tick labels, axis labels, titles
 
 
-def _subplots(rows: int, cols: int, figsize: tuple[float, float]) -> tuple[Any, Any]:
+def _subplots(rows: int, cols: int, figsize: tuple[float, float], squeeze: bool = True) -> tuple[Any, Any]:
     """A figure of rows x cols panels with the report's fixed margins (in inches, whatever its size)."""
-    fig, axes = plt.subplots(rows, cols, figsize=figsize)
+    fig, axes = plt.subplots(rows, cols, figsize=figsize, squeeze=squeeze)
     width, height = figsize
     fig.subplots_adjust(left=MARGIN_IN["left"] / width, right=1 - MARGIN_IN["right"] / width,
                         bottom=MARGIN_IN["bottom"] / height, top=1 - MARGIN_IN["top"] / height,
@@ -88,10 +96,11 @@ def histograms(table: RunTable, grouped: list[list[Row]]) -> str:
     else:
         groups = [("all points", [r for rows in grouped for r in rows])]
         note = f", the runs of all {len(grouped)} design points pooled"
-    fig, axes = _subplots(2, 4, (13, 6))
-    for ax, channel in zip(axes.flat, CHANNELS, strict=False):
+    channels = table.design.channel_names
+    fig, axes = _panels(len(channels))
+    for ax, channel in zip(axes.flat, channels, strict=False):
         ax.set_title(channel, fontsize=10)
-        ax.set_xlabel(f"RMS [{_unit(channel)}]", fontsize=9)
+        ax.set_xlabel(f"RMS [{_unit(table, channel)}]", fontsize=9)
         samples = [_values(rows, stat_column(channel, "rms")) for _, rows in groups]
         pooled = np.concatenate(samples)
         if pooled.size == 0:
@@ -122,15 +131,16 @@ def versus_parameter(table: RunTable, grouped: list[list[Row]], key: str, statis
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
     categories = list(dict.fromkeys(map(str, values)))
     xs = np.asarray(values, dtype=np.float64) if numeric else np.asarray([categories.index(str(v)) for v in values])
-    fig, axes = _subplots(2, 4, (13, 6))
-    for ax, channel in zip(axes.flat, CHANNELS, strict=False):
+    channels = table.design.channel_names
+    fig, axes = _panels(len(channels))
+    for ax, channel in zip(axes.flat, channels, strict=False):
         stats = [_point_stats(rows, stat_column(channel, statistic)) for rows in grouped]
         means = np.asarray([m for m, _ in stats])
         errors = np.nan_to_num(np.asarray([Z95 * s for _, s in stats]))
         ax.errorbar(xs, means, yerr=errors, fmt="o", ms=3, capsize=2, lw=0.8)
         ax.set_title(channel, fontsize=10)
         ax.set_xlabel(key, fontsize=9)
-        ax.set_ylabel(f"{statistic} [{_unit(channel)}{'^2' if statistic == 'variance' else ''}]", fontsize=9)
+        ax.set_ylabel(f"{statistic} [{_unit(table, channel)}{'^2' if statistic == 'variance' else ''}]", fontsize=9)
         if not numeric:
             ax.set_xticks(range(len(categories)), categories)
     axes.flat[-1].axis("off")
@@ -138,9 +148,12 @@ def versus_parameter(table: RunTable, grouped: list[list[Row]], key: str, statis
 
 
 def running_mean(table: RunTable, grouped: list[list[Row]]) -> str:
-    """Running mean of the head RMS over the seeds (seed order) with its 95 % band, for the first points."""
-    fig, axes = _subplots(1, 2, (12, 4))
-    for ax, channel in zip(axes, ("head.ax", "head.ay"), strict=True):
+    """Running mean of the head RMS over the seeds (seed order) with its 95 % band, for the first points (the
+    first two channels where the configuration has no head.ax, head.ay)."""
+    names = table.design.channel_names
+    shown: list[str] = [c for c in ("head.ax", "head.ay") if c in names] or list(names[:2])
+    fig, axes = _subplots(1, len(shown), (6 * len(shown), 4), squeeze=False)
+    for ax, channel in zip(axes.flat, shown, strict=True):
         for p in range(min(len(grouped), MAX_RUNNING_POINTS)):
             x = _values(grouped[p], stat_column(channel, "rms"))
             if x.size < 2:
@@ -153,7 +166,7 @@ def running_mean(table: RunTable, grouped: list[list[Row]]) -> str:
             ax.plot(n, mean, lw=1, label=_label(dict(table.design.points[p])))
             ax.fill_between(n, mean - band, mean + band, alpha=0.25)
         ax.set_xlabel("runs (seed order)")
-        ax.set_ylabel(f"running mean RMS [{_unit(channel)}]")
+        ax.set_ylabel(f"running mean RMS [{_unit(table, channel)}]")
         ax.set_title(channel, fontsize=10)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
@@ -166,7 +179,7 @@ def sensitivity_section(sensitivity: dict[str, Any]) -> str:
         return f"<p>Sobol indices not computed: {html.escape(str(sensitivity['error']))}</p>"
     channels: dict[str, dict[str, dict[str, float]]] = sensitivity["channels"]
     keys = list(next(iter(channels.values())))
-    fig, axes = _subplots(2, 4, (13, 6))
+    fig, axes = _panels(len(channels))
     width = 0.38
     for ax, (channel, indices) in zip(axes.flat, channels.items(), strict=False):
         pos = np.arange(len(keys))
@@ -191,12 +204,13 @@ def sensitivity_section(sensitivity: dict[str, Any]) -> str:
     )
 
 
-def _runs_table(summary: dict[str, Any]) -> str:
-    head = "".join(f"<th>{html.escape(c)} RMS</th>" for c in CHANNELS)
+def _runs_table(table: RunTable, summary: dict[str, Any]) -> str:
+    names = table.design.channel_names
+    head = "".join(f"<th>{html.escape(c)} RMS</th>" for c in names)
     body = []
     for point in summary["points"][:200]:
         cells = []
-        for channel in CHANNELS:
+        for channel in names:
             d = point["channels"][channel]["rms"]
             sem = f" ± {d['sem']:.3g}" if d["sem"] is not None else ""
             cells.append(f"<td>{d['mean']:.4g}{sem}</td>" if d["mean"] is not None else "<td>-</td>")
@@ -237,7 +251,7 @@ def write_report(table: RunTable, rows: Sequence[Row], summary: dict[str, Any], 
         f"{counts['failed']} failed, {counts['missing']} missing. Statistics over the ok runs.</p>",
         "<h2>Per design point</h2>",
         "<p>Mean RMS ± SEM over the seeds.</p>",
-        _runs_table(summary),
+        _runs_table(table, summary),
         "<h2>Histograms</h2>",
         histograms(table, grouped),
     ]
