@@ -25,6 +25,14 @@ SPECTRUM = "/roadheader/spectrum"  # roadheader_twin_msgs/msg/Spectrum, one per 
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, one status per channel
 FAULT_EVENTS = "/roadheader/fault_events"  # std_msgs/msg/String, JSON: a fault switched live (docs/faults.md)
 
+# The machine's side (docs/sync.md): its telemetry and accelerations in the `machine` namespace, and the
+# operating-point requests the follower sends the twin.
+MACHINE_NAMESPACE = "/machine"
+MACHINE_STATE = "/machine/state"  # roadheader_twin_msgs/msg/MachineState (telemetry sources)
+MACHINE_JOINT_STATES = "/machine/joint_states"  # sensor_msgs/msg/JointState: the boom angles
+MACHINE_ACCELERATION = "/machine/acceleration"  # roadheader_twin_msgs/msg/AccelerationBlock (play --as machine)
+OPERATING_POINT = "/roadheader/operating_point"  # roadheader_twin_msgs/msg/OperatingPoint (requests)
+
 CUTTING_LOAD_TYPE = f"{MSG_PACKAGE}/msg/CuttingLoad"
 ROTOR_STATE_TYPE = f"{MSG_PACKAGE}/msg/RotorState"
 ACCELERATION_TYPE = f"{MSG_PACKAGE}/msg/AccelerationBlock"
@@ -36,6 +44,9 @@ CONDITION_TYPE = f"{MSG_PACKAGE}/msg/ConditionIndicators"
 SPECTRUM_TYPE = f"{MSG_PACKAGE}/msg/Spectrum"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 FAULT_EVENTS_TYPE = "std_msgs/msg/String"
+MACHINE_STATE_TYPE = f"{MSG_PACKAGE}/msg/MachineState"
+JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
+OPERATING_POINT_TYPE = f"{MSG_PACKAGE}/msg/OperatingPoint"
 
 # REP 103 frame ids of the mount points (x forward along the swing direction, y up, z = x cross y).
 FRAME_IDS = {
@@ -62,6 +73,12 @@ def imu_topic(point: str) -> str:
 def relative(topic: str) -> str:
     """The name a node uses for a canonical topic: relative to NAMESPACE ('cutting_load'), /clock as is."""
     prefix = NAMESPACE + "/"
+    return topic[len(prefix) :] if topic.startswith(prefix) else topic
+
+
+def relative_in(topic: str, namespace: str) -> str:
+    """The name a node in `namespace` uses for `topic` of that namespace ('/machine/state' -> 'state')."""
+    prefix = namespace.rstrip("/") + "/"
     return topic[len(prefix) :] if topic.startswith(prefix) else topic
 
 

@@ -41,6 +41,8 @@ NODES: tuple[NodeEntry, ...] = (
     NodeEntry("recorder", "tool", "twin topics -> rosbag2 MCAP bag"),
     NodeEntry("monitor", "tool", "AccelerationBlock + RotorState -> ConditionIndicators, Spectrum, /diagnostics"),
     NodeEntry("player", "tool", "rosbag2 MCAP bag -> topics, /clock"),
+    NodeEntry("machine_telemetry", "tool", "PLC log (CSV / Parquet) or OPC UA controller -> /machine/state"),
+    NodeEntry("machine_follower", "tool", "/machine/state -> operating_point requests, STALE on /diagnostics"),
 )
 
 STAGES: tuple[str, ...] = tuple(n.name for n in NODES if n.role == "stage")  # start order: downstream first
