@@ -98,3 +98,55 @@ class Controller:
         self.stop()
         self.loop.call_soon_threadsafe(self.loop.stop)
         self.thread.join(10)
+
+
+class LossyLink:
+    """A TCP forwarder between a client and the controller, on the controller's event loop: `cut()` drops
+    every connection and refuses new ones (a cable pulled, a switch rebooting), `restore()` accepts again on
+    the same port. Cheaper than restarting the server (whose address space takes seconds to build)."""
+
+    def __init__(self, controller: Controller) -> None:
+        self.controller = controller
+        self.port = free_port()
+        self.server: Any = None
+        self.writers: list[asyncio.StreamWriter] = []
+
+    @property
+    def endpoint(self) -> str:
+        """opc.tcp://127.0.0.1:PORT/xtr260/ through the link."""
+        return f"opc.tcp://127.0.0.1:{self.port}/xtr260/"
+
+    async def _pipe(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        try:
+            while data := await reader.read(65536):
+                writer.write(data)
+                await writer.drain()
+        except (ConnectionError, OSError):
+            pass
+        finally:
+            writer.close()
+
+    async def _on_client(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        up_reader, up_writer = await asyncio.open_connection("127.0.0.1", self.controller.port)
+        self.writers += [writer, up_writer]
+        await asyncio.gather(self._pipe(reader, up_writer), self._pipe(up_reader, writer))
+
+    async def _listen(self) -> None:
+        self.server = await asyncio.start_server(self._on_client, "127.0.0.1", self.port, reuse_address=True)
+
+    async def _cut(self) -> None:
+        if self.server is not None:
+            self.server.close()
+            self.server = None
+        for writer in self.writers:
+            writer.transport.abort()
+        self.writers.clear()
+
+    def restore(self) -> LossyLink:
+        """Accept connections (again)."""
+        self.controller._run(self._listen())
+        return self
+
+    def cut(self) -> None:
+        """Drop every connection, refuse new ones."""
+        self.controller._run(self._cut())
