@@ -7,6 +7,8 @@
   500 kW/s + 20 kW), its speed lies in `speed_range_rpm`, and it is newer than the last accepted one. It is
   accepted; if the operating point it implies (speed, swing, rock f) differs from the last request by more
   than a deadband, a request is made (a field the machine does not report is NaN: the twin keeps its value).
+  A sample at the same instant as the last accepted one is a repeat (an OPC UA server resends its values
+  after a reconnection): plausible within the noise allowances.
 * implausible (a jump, an out-of-range or out-of-order sample): it is **held** - the twin keeps its operating
   point - flagged STALE and counted. A jump that the next `confirm_samples` samples confirm (each plausible
   against the one before) is real - a trip, a gear change - and the newest of them is accepted.
@@ -143,8 +145,10 @@ class Follower:
         if reference is None:
             return ""
         dt = sample.t_s - reference.t_s
-        if not dt > 0:
+        if dt < 0 or math.isnan(dt):
             return f"sample at {sample.t_s:.3f} s not after the last accepted one ({reference.t_s:.3f} s)"
+        # dt == 0: the same instant again (an OPC UA server resends its values after a reconnection): a
+        # repeat, plausible within the noise allowances
         limits = (
             ("head speed", "head_speed_rpm", "r/min", s.max_speed_rate_rpm_per_s, s.speed_noise_rpm),
             ("motor power", "motor_power_kw", "kW", s.max_power_rate_kw_per_s, s.power_noise_kw),

@@ -4,8 +4,9 @@
 checks that every mapped node id exists and holds a value, and subscribes to them (asyncua 2.1.0: one
 subscription, publishing interval `publishing_interval_ms`, data-change notifications). Each notification
 updates the node's quantity (raw value x the map's scale, column_map); the changes of one notification
-message are coalesced into one MachineSample (sequence + 1), stamped with the newest source timestamp (the
-server's timestamp, else the bridge's clock) and passed to `emit`.
+message are coalesced into one MachineSample (sequence + 1), stamped with the newest source timestamp of
+any value so far (the server's timestamp, else the bridge's clock; so never back in time, and a value
+resent after a reconnection keeps its instant) and passed to `emit`.
 
 Failures. Before the first sample: an endpoint that cannot be reached, a node id that does not parse or does
 not exist, or a value that is not a number is a BridgeError (one line naming the endpoint / node, exit 2).
@@ -123,7 +124,7 @@ class OpcUaBridge:
         self.values[spec.field] = self._scaled(spec, value)
         stamp = getattr(data_value, "SourceTimestamp", None) or getattr(data_value, "ServerTimestamp", None)
         t_s = stamp.timestamp() if stamp is not None else time.time()
-        self._t_source = t_s if self._t_source is None else max(self._t_source, t_s)
+        self._t_source = t_s if self._t_source is None else max(self._t_source, t_s)  # never back in time
         if not self._flush_scheduled:
             self._flush_scheduled = True
             asyncio.get_running_loop().call_soon(self._flush)
@@ -142,7 +143,6 @@ class OpcUaBridge:
         self._flush_scheduled = False
         self.sequence += 1
         t_s = self._t_source if self._t_source is not None else time.time()
-        self._t_source = None
         self.emit(MachineSample(t_s=t_s, source="opcua", sequence=self.sequence, **self.values))
 
     # ------------------------------------------------------------------------------------------- session

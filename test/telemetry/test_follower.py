@@ -81,6 +81,9 @@ def test_out_of_range_and_out_of_order_samples_are_held() -> None:
         assert follower.offer(sample(6, 130.0), DT) is None
     assert follower.offer(sample(4, 55.0), DT) is None and "not after" in follower.reason
     assert follower.counts.held == 7 and follower.counts.confirmed_jumps == 0
+    assert follower.offer(sample(5, 55.1), DT) is None  # the same instant again: a repeat within the noise
+    assert follower.level(DT) == OK
+    assert follower.offer(sample(5, 57.0), DT) is None and "jumped" in follower.reason  # 2 r/min in no time
 
 
 def test_silence_is_stale_once_per_outage_and_the_twin_holds() -> None:
