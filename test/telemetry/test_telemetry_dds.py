@@ -24,8 +24,8 @@ from pathlib import Path
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from opcua_controller import Controller, LossyLink, node_id
-from ros_listener import Listener, dds_helpers
 from roadheader_twin_msgs.msg import MachineState, OperatingPoint
+from ros_listener import Listener, dds_helpers
 from sensor_msgs.msg import JointState
 
 from roadheader_twin import topics
@@ -66,6 +66,10 @@ def listener(domain: int) -> Iterator[Listener]:
     made.close()
 
 
+def options(flag: str, items: list[str]) -> list[str]:
+    return [word for item in items for word in (flag, item)]
+
+
 def start(args: list[str], domain: int) -> subprocess.Popen[str]:
     return dds_helpers.spawn_node_process(args, dds_helpers.dds_env(domain))
 
@@ -82,7 +86,7 @@ def test_a_plc_log_replayed_gives_the_cores_requests(tmp_path: Path, domain: int
     try:
         dds_helpers.wait_until(lambda: listener.publishers(topics.OPERATING_POINT) > 0, 60, "the follower")
         replay = subprocess.run(
-            [*CLI, "telemetry", "csv", str(path), *sum((["--map", m] for m in CSV_MAP), []),
+            [*CLI, "telemetry", "csv", str(path), *options("--map", CSV_MAP),
              "--wait-for-subscribers", "60"],
             env=dds_helpers.dds_env(domain), capture_output=True, text=True, timeout=120, check=False,
         )
@@ -119,12 +123,12 @@ def test_opcua_controller_to_request_within_one_load_block_and_stale_on_a_cut_li
         nodes = [f"head_speed_rpm={node_id('HeadSpeed')}", f"motor_power_kw={node_id('MotorPower')}:W",
                  f"boom_swing_rad={node_id('BoomSwing')}:deg", f"boom_lift_rad={node_id('BoomLift')}:deg"]
         bridge = start([*CLI, "telemetry", "opcua", "--endpoint", link.endpoint,
-                        *sum((["--node", n] for n in nodes), [])], domain)
+                        *options("--node", nodes)], domain)
         listener.wait(topics.OPERATING_POINT, lambda m: m.speed_rpm == 55.0, 90)
         time.sleep(0.5)
         changed = time.monotonic()
         controller.set("HeadSpeed", 50.0)
-        arrived, request = listener.wait(topics.OPERATING_POINT, lambda m: m.speed_rpm == 50.0, 30, after=changed)
+        arrived, _ = listener.wait(topics.OPERATING_POINT, lambda m: m.speed_rpm == 50.0, 30, after=changed)
         assert arrived - changed < FOLLOW_BOUND_S
         _, joints = listener.wait(topics.MACHINE_JOINT_STATES, lambda m: True, 10)
         assert list(joints.name) == ["boom_swing", "boom_lift"]
