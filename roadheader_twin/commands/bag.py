@@ -58,6 +58,10 @@ def cmd_play(args: argparse.Namespace) -> int:
     from roadheader_twin.io.bag.reader import bag_info
     from roadheader_twin.ros.player import PlayOptions, run_player
 
+    if args.play_as == "machine" or args.map or args.remap:  # the machine's data (docs/sync.md)
+        from roadheader_twin.commands.telemetry import play_as_machine
+
+        return play_as_machine(args)
     bag_info(Path(args.bag))  # a bad bag fails here, before any DDS traffic
     _set_domain(args.domain_id)
     options = PlayOptions(
@@ -176,6 +180,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     play.add_argument("--wait-for-subscribers", type=non_negative_float, default=0.0, metavar="S",
                       help="wait up to S s for a subscriber on every topic before playing")
     play.add_argument("--domain-id", type=int, help="ROS domain (default: $ROS_DOMAIN_ID)")
+    play.add_argument("--as", dest="play_as", choices=("twin", "machine"), default="twin",
+                      help="machine: onto the machine namespace (/machine/...), no /clock; FILE may then also be "
+                      "an LMS recording (.uff .unv .58 .mat .csv) played as /machine/acceleration (docs/sync.md)")
+    play.add_argument("--map", action="append", default=[], metavar="TWIN=MEASURED",
+                      help="with --as machine and a recording: play channel MEASURED as twin channel TWIN")
+    play.add_argument("--remap", action="append", default=[], metavar="FROM:=TO",
+                      help="with --as machine and a bag: a topic remap, e.g. /daq/accel:=/machine/acceleration")
     play.set_defaults(handler=cmd_play)
 
     bag = sub.add_parser("bag", help="inspect or repair a bag")

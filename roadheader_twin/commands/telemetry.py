@@ -79,6 +79,62 @@ def cmd_opcua(args: argparse.Namespace) -> int:
     return 0
 
 
+def play_as_machine(args: argparse.Namespace) -> int:
+    """`play FILE --as machine`: a recording as /machine/acceleration, or a bag into the machine namespace."""
+    from roadheader_twin.errors import ArgumentError
+
+    path = Path(args.bag)
+    if args.play_as != "machine":
+        raise ArgumentError("--map and --remap: only with --as machine")
+    if path.is_dir():
+        return _play_bag_as_machine(args, path)
+    if args.remap:
+        raise ArgumentError(f"--remap {args.remap[0]}: only for a bag; {path} is a recording")
+    from rclpy.parameter import Parameter
+
+    from roadheader_twin.ros.machine_player import parse_pairs, run_machine_player
+    from roadheader_twin.telemetry.recording import recording_blocks
+
+    recording = recording_blocks(check_input_file(path, "FILE"), parse_pairs(args.map))  # before any DDS
+    print(f"{path}: {len(recording.names)} channels ({', '.join(recording.names)}) at {recording.sample_rate:g} Hz, "
+          f"{recording.duration:.3f} s from {recording.start_time:g} s -> /machine/acceleration at {args.rate:g}x")
+    _domain(args.domain_id)
+    parameters = [Parameter("rate", value=float(args.rate)),
+                  Parameter("wait_for_subscribers_s", value=float(args.wait_for_subscribers))]
+    result = run_machine_player(parameters, args=[], recording=recording)
+    print(f"played {result.blocks} blocks ({result.samples} samples per channel) in {result.wall_s:.3f} s; "
+          f"{result.lateness}")
+    return 0
+
+
+def _play_bag_as_machine(args: argparse.Namespace, path: Path) -> int:
+    """A bag of the machine's (or a DAQ driver's) topics into /machine: the player with __ns and remaps."""
+    from roadheader_twin import topics
+    from roadheader_twin.errors import ArgumentError
+    from roadheader_twin.io.bag.reader import bag_info
+    from roadheader_twin.ros.player import PlayOptions, run_player
+
+    if args.map:
+        raise ArgumentError(f"--map {args.map[0]}: only for a recording; {path} is a bag (use --remap)")
+    for item in args.remap:
+        source, sep, target = item.partition(":=")
+        if not sep or not source.startswith("/") or not target.startswith("/"):
+            raise ArgumentError(f"--remap {item!r}: expected /FROM:=/TO, e.g. /daq/accel:=/machine/acceleration")
+    info = bag_info(path)
+    wanted = [t.name for t in info.topics if t.name != topics.CLOCK and (not args.topics or t.name in args.topics)]
+    _domain(args.domain_id)
+    options = PlayOptions(bag=str(path), rate=args.rate, loop=args.loop, start_offset=args.start_offset,
+                          topics=tuple(wanted), publish_clock=False,
+                          wait_for_subscribers_s=args.wait_for_subscribers)
+    ros_args = ["--ros-args", "-r", f"__ns:={topics.MACHINE_NAMESPACE}"]
+    for item in args.remap:
+        ros_args += ["-r", item]
+    result = run_player(options.parameters(), args=ros_args)
+    print(f"played {result.messages} messages into {topics.MACHINE_NAMESPACE} ({result.passes} pass(es)) in "
+          f"{result.wall_s:.3f} s")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add `telemetry` and its sources."""
     telemetry = sub.add_parser("telemetry", help="the machine's state onto /machine/state: PLC log or OPC UA")

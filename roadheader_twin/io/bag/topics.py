@@ -46,6 +46,11 @@ TWIN_TOPICS: dict[str, tuple[str, Qos]] = {
     topics.SPECTRUM: (topics.SPECTRUM_TYPE, RELIABLE_QOS),
     topics.DIAGNOSTICS: (topics.DIAGNOSTICS_TYPE, RELIABLE_QOS),
     topics.FAULT_EVENTS: (topics.FAULT_EVENTS_TYPE, RELIABLE_QOS),  # the rotor simulator's live faults
+    # the machine's side (docs/sync.md): telemetry, boom angles, its accelerations; the follower's requests
+    topics.MACHINE_STATE: (topics.MACHINE_STATE_TYPE, RELIABLE_QOS),
+    topics.MACHINE_JOINT_STATES: (topics.JOINT_STATE_TYPE, RELIABLE_QOS),
+    topics.MACHINE_ACCELERATION: (topics.ACCELERATION_TYPE, SENSOR_DATA_QOS),
+    topics.OPERATING_POINT: (topics.OPERATING_POINT_TYPE, RELIABLE_QOS),
 }
 
 
