@@ -14,7 +14,7 @@ import argparse
 import math
 from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, tcp_port
+from roadheader_twin.commands.common import add_config_options, positive_float, seed, tcp_port
 
 
 def duration_or_unbounded(text: str) -> float:
@@ -52,6 +52,9 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=list(args.monitor_params),
+        machine_emulator=args.machine_emulator,
+        machine_seed=args.machine_seed,
+        machine_overrides=list(args.machine_overrides),
     )
     return run_bringup(options).exit_code
 
@@ -107,5 +110,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--monitor-param", metavar="NAME=VALUE", action="append", default=[], dest="monitor_params",
         help="with --dashboard: a monitor parameter from the start, e.g. alert_mm_s=30 (repeatable; "
         "docs/monitoring.md)",
+    )
+    up.add_argument(
+        "--machine-emulator", metavar="CONDITION",
+        help="also run a second twin as the machine in /machine (its telemetry on /machine/state, its "
+        "accelerations on /machine/acceleration) and the follower (paced only; docs/sync.md)",
+    )
+    up.add_argument("--machine-seed", type=seed, help="with --machine-emulator: the machine's seed (default seed + 1)")
+    up.add_argument(
+        "--machine-set", dest="machine_overrides", action="append", default=[], metavar="KEY=VALUE",
+        help="with --machine-emulator: a configuration override of the machine (repeatable)",
     )
     up.set_defaults(handler=cmd_up)

@@ -48,7 +48,9 @@ import yaml
 
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
+from roadheader_twin.ros.machine_bringup import MACHINE_NODES, check_machine_options, start_machine
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
+from roadheader_twin.topics import NAMESPACE, in_namespace
 
 PRODUCERS = STAGES  # start order: downstream first
 RUN_MODULE = "roadheader_twin.ros.run"  # quiet on a signal while the node still imports
@@ -85,6 +87,9 @@ class BringupOptions:
     dashboard: bool = False  # also run the monitor node and `roadheader-twin dashboard` (docs/monitoring.md)
     dashboard_ports: tuple[int, int] = (8765, 8080)  # WebSocket, page
     monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
+    machine_emulator: str | None = None  # CONDITION of a second twin as the machine (ros/machine_bringup.py)
+    machine_seed: int | None = None  # its seed (None: seed + 1)
+    machine_overrides: list[str] = field(default_factory=list)  # its --set items
 
 
 @dataclass
@@ -406,6 +411,7 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
             "--duration inf --mode fast: an unbounded run is paced only (fast mode needs a finite duration)"
         )
     config = load_config(options.condition, options.overrides)  # fail fast, one line, exit 2
+    check_machine_options(options)
     if options.monitor_params:
         if not options.dashboard:
             raise ArgumentError("--monitor-param needs --dashboard (the monitor runs with the dashboard)")
@@ -486,6 +492,8 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
         sup.wait_recorder(bag_dir)
     if options.dashboard:
         _start_monitoring(sup, options)
+    if options.machine_emulator is not None:
+        start_machine(sup, options, shipped_file(PARAMS_YAML))
     for name in PRODUCERS:
         sup.start(name, [])
 
@@ -525,6 +533,7 @@ def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> No
         sup.signal(PRODUCERS[-1], signal.SIGINT)
         sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
     sup.stop(tuple(reversed(PRODUCERS)))
+    sup.stop(MACHINE_NODES)  # up --machine-emulator: the machine and the follower after the twin
     sup.stop(MONITORING)  # running until stopped (SIGINT: last diagnostics, summary)
     sup.stop((RECORDER,))
     if RECORDER in sup.nodes and sup.nodes[RECORDER].proc.returncode not in (0, None):
@@ -552,8 +561,9 @@ def _collect(sup: Supervisor, options: BringupOptions, report: RunReport) -> Non
     lasts = [s["wall_last_publish"] for s in summaries.values() if s.get("wall_last_publish")]
     if firsts and lasts:
         report.stream_wall_s = max(lasts) - min(firsts)
-    for summary in summaries.values():
-        report.published.update(summary.get("published", {}))
+    for summary in summaries.values():  # a machine twin's canonical topics under its own namespace
+        namespace = summary.get("namespace", NAMESPACE)
+        report.published.update({in_namespace(t, namespace): n for t, n in summary.get("published", {}).items()})
         report.lost_samples += int(summary.get("lost_samples", 0))
     # the sim time the *simulation* reached (the load generator runs ahead of it), even when a node was
     # killed mid-run: its summary is its last heartbeat (<= 0.5 s old)

@@ -43,6 +43,7 @@ NODES: tuple[NodeEntry, ...] = (
     NodeEntry("player", "tool", "rosbag2 MCAP bag -> topics, /clock"),
     NodeEntry("machine_telemetry", "tool", "PLC log (CSV / Parquet) or OPC UA controller -> /machine/state"),
     NodeEntry("machine_follower", "tool", "/machine/state -> operating_point requests, STALE on /diagnostics"),
+    NodeEntry("machine_emulator", "tool", "the machine twin's RotorState -> /machine/state (up --machine-emulator)"),
     NodeEntry("machine_player", "tool", "LMS recording (UFF, .mat, CSV) -> /machine/acceleration at its rate"),
 )
 

@@ -4,9 +4,11 @@
 
 * plausible: its head speed and motor power moved from the last accepted sample by no more than the rate
   limits allow (|dv| <= rate x dt + noise allowance, S-T2; defaults in FollowerSettings: 60 r/min/s + 1 r/min,
-  500 kW/s + 20 kW), its speed lies in `speed_range_rpm`, and it is newer than the last accepted one. It is
-  accepted; if the operating point it implies (speed, swing, rock f) differs from the last request by more
-  than a deadband, a request is made (a field the machine does not report is NaN: the twin keeps its value).
+  500 kW/s + 150 kW - the chi-square cutting load scatters by ~40 kW rms from one 0.1 s block to the next
+  at fp10, so only a glitch, a trip or a unit error jumps further), its speed lies in `speed_range_rpm`, and
+  it is newer than the last accepted one. It is accepted; if the operating point it implies (speed, swing,
+  rock f) differs from the last request by more than a deadband, a request is made (a field the machine
+  does not report is NaN: the twin keeps its value).
   A sample at the same instant as the last accepted one is a repeat (an OPC UA server resends its values
   after a reconnection): plausible within the noise allowances.
 * implausible (a jump, an out-of-range or out-of-order sample): it is **held** - the twin keeps its operating
@@ -39,7 +41,7 @@ class FollowerSettings:
     max_speed_rate_rpm_per_s: float = 60.0  # r/min per s: the head's drive cannot change faster
     speed_noise_rpm: float = 1.0  # r/min allowed on top of the rate (encoder / filter noise)
     max_power_rate_kw_per_s: float = 500.0  # kW per s: the cutting motor's power cannot change faster
-    power_noise_kw: float = 20.0  # kW allowed on top of the rate
+    power_noise_kw: float = 150.0  # kW on top of the rate: the cutting load's own block-to-block scatter
     speed_range_rpm: tuple[float, float] = (0.0, 120.0)  # r/min a head speed must lie in
     confirm_samples: int = 3  # consecutive samples that make a jump real
     speed_deadband_rpm: float = 0.2  # r/min: a smaller change makes no request

@@ -1,6 +1,7 @@
 """A subscriber in the test process, on a private localhost domain, spinning in its own thread (tests only).
 
-`Listener(domain, {topic: msg_class})` collects (monotonic receive s, message) per topic, reliable keep-all;
+`Listener(domain, {topic: msg_class})` collects (monotonic receive s, message) per topic, reliable keep-all
+(best effort for the topics `best_effort` names, such as a paced twin's AccelerationBlock);
 `wait(topic, test, timeout)` returns the first message satisfying `test` and the time it arrived.
 """
 
@@ -24,12 +25,15 @@ import dds_helpers
 
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
+BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.VOLATILE)
 
 
 class Listener:
     """Subscriptions in this process (module text)."""
 
-    def __init__(self, domain: int, subscriptions: dict[str, type[Any]], name: str = "telemetry_listener") -> None:
+    def __init__(self, domain: int, subscriptions: dict[str, type[Any]], name: str = "telemetry_listener",
+                 best_effort: tuple[str, ...] = ()) -> None:
         with dds_helpers.environ_set(dds_helpers.dds_overrides(domain)):
             self.context = Context()
             rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
@@ -37,7 +41,8 @@ class Listener:
         self.received: dict[str, list[tuple[float, Any]]] = {topic: [] for topic in subscriptions}
         self.lock = threading.Lock()
         self.subscriptions = {
-            topic: self.node.create_subscription(msg_class, topic, self._callback(topic), RELIABLE)
+            topic: self.node.create_subscription(msg_class, topic, self._callback(topic),
+                                                 BEST_EFFORT if topic in best_effort else RELIABLE)
             for topic, msg_class in subscriptions.items()
         }
         self.executor = SingleThreadedExecutor(context=self.context)

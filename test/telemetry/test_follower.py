@@ -1,7 +1,7 @@
 """The follower's judgement (S-T2, S-T3): requests follow plausible telemetry, jumps and silence are held.
 
 Samples arrive at 10 Hz (dt = 0.1 s of source time and of wall time). With the defaults a head speed may move
-60 r/min/s x 0.1 s + 1 r/min = 7 r/min between two samples, motor power 500 kW/s x 0.1 s + 20 kW = 70 kW.
+60 r/min/s x 0.1 s + 1 r/min = 7 r/min between two samples, motor power 500 kW/s x 0.1 s + 150 kW = 200 kW.
 """
 
 from __future__ import annotations
@@ -55,9 +55,9 @@ def test_a_single_spike_is_held_and_flagged_stale_then_following_resumes() -> No
 def test_a_power_jump_is_held_like_a_speed_jump() -> None:
     follower = Follower()
     follower.offer(sample(0, 55.0, power=200.0), 0.0)
-    assert follower.offer(sample(1, 55.0, power=271.0), DT) is None  # 71 kW > 70 kW
+    assert follower.offer(sample(1, 55.0, power=401.0), DT) is None  # 201 kW > 200 kW
     assert "motor power jumped" in follower.reason
-    assert follower.offer(sample(2, 55.0, power=269.0), 2 * DT) is None  # 69 kW in 0.2 s: plausible, no change
+    assert follower.offer(sample(2, 55.0, power=449.0), 2 * DT) is None  # 249 kW in 0.2 s < 250: plausible
     assert follower.level(2 * DT) == OK
 
 
