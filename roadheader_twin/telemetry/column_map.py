@@ -47,12 +47,19 @@ class ColumnSpec:
         return self.factor * unit_factor
 
 
+def _example(option: str) -> str:
+    """FIELD=COLUMN and an example, or FIELD=NODEID for the OPC UA bridge's --node."""
+    if option == "--node":
+        return "FIELD=NODEID, e.g. --node head_speed_rpm=ns=2;s=Machine.HeadSpeed"
+    return f"FIELD=COLUMN, e.g. {option} head_speed_rpm=Drehzahl"
+
+
 def parse_item(item: str, option: str = "--map") -> ColumnSpec:
     """One FIELD=COLUMN[:UNIT][*FACTOR] item (module text); ArgumentError naming it."""
     name, sep, rest = item.partition("=")
     name, rest = name.strip(), rest.strip()
     if not sep or not name or not rest:
-        raise ArgumentError(f"{option} {item!r}: expected FIELD=COLUMN, e.g. head_speed_rpm=Drehzahl")
+        raise ArgumentError(f"{option} {item!r}: expected {_example(option)}")
     if name not in FIELDS:
         raise ArgumentError(f"{option} {item!r}: no machine quantity {name!r} ({', '.join(FIELDS)})")
     factor = 1.0
@@ -84,7 +91,7 @@ def parse_item(item: str, option: str = "--map") -> ColumnSpec:
 def parse_map(items: list[str], option: str = "--map") -> list[ColumnSpec]:
     """Every item of a map; ArgumentError for an empty map or a field given twice."""
     if not items:
-        raise ArgumentError(f"{option}: give at least one FIELD=COLUMN, e.g. {option} head_speed_rpm=Drehzahl")
+        raise ArgumentError(f"{option}: give at least one {_example(option)}")
     specs: list[ColumnSpec] = []
     for item in items:
         spec = parse_item(item, option)

@@ -1,7 +1,8 @@
 """The machine's data in over real DDS: telemetry source processes -> /machine/state -> the machine_follower
 process -> operating-point requests and /diagnostics, heard by a subscriber in this process (private domain).
 
-* A PLC log (CSV) replayed by `roadheader-twin telemetry csv`: the follower node's requests are exactly those
+* A bag of the machine's topics (MachineState) replayed by the existing player, and
+* a PLC log (CSV) replayed by `roadheader-twin telemetry csv`: the follower node's requests are exactly those
   of the core Follower on the same rows (the node adds nothing and loses nothing), the ramp 55 -> 27 r/min
   and the step f 6 -> 10 included, and its one spike is held and reported STALE.
 * A real asyncua server as the controller, `roadheader-twin telemetry opcua` as the bridge: a speed change on
@@ -29,9 +30,11 @@ from ros_listener import Listener, dds_helpers
 from sensor_msgs.msg import JointState
 
 from roadheader_twin import topics
+from roadheader_twin.io.bag.writer import BagWriter
 from roadheader_twin.telemetry.column_map import parse_map
 from roadheader_twin.telemetry.follower import STALE, Follower, FollowerSettings
 from roadheader_twin.telemetry.plc_log import LogFormat, read_plc_log
+from roadheader_twin.telemetry.sample import MachineSample, machine_state_fields
 
 pytestmark = pytest.mark.dds
 
@@ -109,6 +112,31 @@ def test_a_plc_log_replayed_gives_the_cores_requests(tmp_path: Path, domain: int
     assert held and "head speed jumped 27 -> 5" in held[0].message
     states = listener.messages(topics.MACHINE_STATE)
     assert len(states) == 31 and [m.sequence for _, m in states] == list(range(1, 32))
+
+
+def test_a_bag_of_the_machines_topics_replayed_by_the_player(tmp_path: Path, domain: int,
+                                                               listener: Listener) -> None:
+    bag = tmp_path / "machine_bag"
+    samples = [MachineSample(t_s=100.0 + t, head_speed_rpm=n, motor_power_kw=p * 1e-3, rock_f=f, source="bag",
+                             sequence=k + 1) for k, (t, n, p, f) in enumerate(log_rows())]
+    with BagWriter(bag) as writer:
+        for sample in samples:
+            writer.write(topics.MACHINE_STATE, round(sample.t_s * 1e9), machine_state_fields(sample))
+    follower = start([*FOLLOWER, "-p", "stale_after_s:=30.0"], domain)
+    try:
+        dds_helpers.wait_until(lambda: listener.publishers(topics.OPERATING_POINT) > 0, 60, "the follower")
+        played = subprocess.run([*CLI, "play", str(bag), "--no-clock", "--wait-for-subscribers", "60"],
+                                env=dds_helpers.dds_env(domain), capture_output=True, text=True, timeout=120,
+                                check=False)
+        assert played.returncode == 0, played.stderr
+        expected = Follower(FollowerSettings(stale_after_s=30.0))
+        wanted = [r for s in samples if (r := expected.offer(s, s.t_s)) is not None]
+        listener.wait(topics.OPERATING_POINT, lambda m: m.request_id == wanted[-1].request_id, 30)
+    finally:
+        dds_helpers.stop_process_group(follower)
+    got = [(m.request_id, m.speed_rpm, m.rock_f) for _, m in listener.messages(topics.OPERATING_POINT)]
+    assert got == [(r.request_id, r.speed_rpm, r.rock_f) for r in wanted]
+    assert {m.source for _, m in listener.messages(topics.MACHINE_STATE)} == {"bag"}
 
 
 def test_opcua_controller_to_request_within_one_load_block_and_stale_on_a_cut_link(
