@@ -64,7 +64,8 @@ def cmd_opcua(args: argparse.Namespace) -> int:
 
     from roadheader_twin.ros.machine_telemetry import bridge_settings, run_telemetry
 
-    values = {"endpoint": args.endpoint, "nodes": args.node, "publishing_interval_ms": args.publishing_interval_ms}
+    values = {"endpoint": args.endpoint, "nodes": args.node, "publishing_interval_ms": args.publishing_interval_ms,
+              "republish_s": args.republish}
     bridge_settings(values)  # the syntax of endpoint and node ids, before DDS
     _domain(args.domain_id)
     parameters = [
@@ -72,6 +73,7 @@ def cmd_opcua(args: argparse.Namespace) -> int:
         Parameter("endpoint", value=args.endpoint),
         Parameter("nodes", value=list(args.node)),
         Parameter("publishing_interval_ms", value=float(args.publishing_interval_ms)),
+        Parameter("republish_s", value=float(args.republish)),
     ]
     counts = run_telemetry(parameters, args=[], log=lambda text: print(f"roadheader-twin telemetry: {text}",
                                                                        flush=True))
@@ -164,5 +166,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                        help="a controller variable, e.g. head_speed_rpm=ns=2;s=Machine.HeadSpeed (repeatable)")
     opcua.add_argument("--publishing-interval-ms", type=positive_float, default=20.0,
                        help="OPC UA subscription publishing interval (default 20 ms)")
+    opcua.add_argument("--republish", type=non_negative, default=0.1, metavar="S",
+                       help="while nothing changes, publish the last state again every S s (default 0.1; 0: "
+                       "changes only), so that the follower tells a steady machine from a lost link")
     opcua.add_argument("--domain-id", type=int, help="ROS domain (default: $ROS_DOMAIN_ID)")
     opcua.set_defaults(handler=cmd_opcua)

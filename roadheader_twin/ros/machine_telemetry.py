@@ -60,6 +60,7 @@ PARAMS: dict[str, tuple[Any, str]] = {
     "endpoint": ("", "opcua: opc.tcp://HOST:PORT of the controller"),
     "nodes": ([], "opcua: FIELD=NODEID[:UNIT][*FACTOR] items, e.g. head_speed_rpm=ns=2;s=Machine.HeadSpeed"),
     "publishing_interval_ms": (20.0, "opcua: publishing interval of the subscription"),
+    "republish_s": (0.1, "opcua: s after which an unchanged state is published again (0: changes only)"),
 }
 
 
@@ -205,7 +206,11 @@ def bridge_settings(values: dict[str, Any]) -> Any:
     interval = float(values["publishing_interval_ms"])
     if not (math.isfinite(interval) and interval > 0):
         raise ParameterError(f"parameter publishing_interval_ms = {interval}: expected a number > 0")
-    settings = BridgeSettings(values["endpoint"], tuple(specs), publishing_interval_ms=interval)
+    republish = float(values.get("republish_s", 0.1))
+    if not (math.isfinite(republish) and republish >= 0):
+        raise ParameterError(f"parameter republish_s = {republish}: expected a finite number >= 0")
+    settings = BridgeSettings(values["endpoint"], tuple(specs), publishing_interval_ms=interval,
+                              republish_s=republish)
     settings.check()
     return settings
 

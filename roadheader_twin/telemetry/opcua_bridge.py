@@ -6,7 +6,9 @@ subscription, publishing interval `publishing_interval_ms`, data-change notifica
 updates the node's quantity (raw value x the map's scale, column_map); the changes of one notification
 message are coalesced into one MachineSample (sequence + 1), stamped with the newest source timestamp of
 any value so far (the server's timestamp, else the bridge's clock; so never back in time, and a value
-resent after a reconnection keeps its instant) and passed to `emit`.
+resent after a reconnection keeps its instant) and passed to `emit`. A subscription reports changes only, so
+while connected and nothing changes the last state is emitted again every `republish_s` (0.1 s, one load
+block; same stamp, next sequence): silence then means a lost link, never a steady machine.
 
 Failures. Before the first sample: an endpoint that cannot be reached, a node id that does not parse or does
 not exist, or a value that is not a number is a BridgeError (one line naming the endpoint / node, exit 2).
@@ -48,6 +50,7 @@ class BridgeSettings:
     publishing_interval_ms: float = 20.0
     timeout_s: float = 4.0  # per request, and the first connection attempt
     watchdog_s: float = 0.5  # s between two keep-alive probes of the server
+    republish_s: float = 0.1  # s: while connected and nothing changes, the last state again (0: changes only)
     backoff_first_s: float = BACKOFF_FIRST_S
     backoff_max_s: float = BACKOFF_MAX_S
 
@@ -113,6 +116,7 @@ class OpcUaBridge:
         self.lost = asyncio.Event()
         self._t_source: float | None = None
         self._flush_scheduled = False
+        self._last_emit = 0.0  # monotonic s of the last sample emitted
 
     # ------------------------------------------------------------------------------------------- values
 
@@ -141,6 +145,7 @@ class OpcUaBridge:
 
     def _flush(self) -> None:
         self._flush_scheduled = False
+        self._last_emit = time.monotonic()
         self.sequence += 1
         t_s = self._t_source if self._t_source is not None else time.time()
         self.emit(MachineSample(t_s=t_s, source="opcua", sequence=self.sequence, **self.values))
@@ -188,15 +193,25 @@ class OpcUaBridge:
         self.on_status(True, f"connected to {s.endpoint}, {len(nodes)} node(s) subscribed")
         return client
 
+    def _republish(self) -> None:
+        """The last state again (same stamp, next sequence) if nothing was emitted for republish_s."""
+        period = self.settings.republish_s
+        if self.sequence and period > 0 and time.monotonic() - self._last_emit >= period:
+            self._flush()
+
     async def run(self, stop: asyncio.Event) -> None:
         """Bridge until `stop` is set; reconnect with backoff after a lost connection (module text)."""
         client = await self._session(first=True)
         delays = backoff_delays(self.settings.backoff_first_s, self.settings.backoff_max_s)
+        period = self.settings.republish_s if self.settings.republish_s > 0 else None
         try:
             while not stop.is_set():
-                await _first_of(stop, self.lost)
+                await _first_of(stop, self.lost, timeout=period)
                 if stop.is_set():
                     break
+                if not self.lost.is_set():
+                    self._republish()
+                    continue
                 self.connected = False
                 self.on_status(False, f"connection to {self.settings.endpoint} lost; reconnecting")
                 self.log(f"connection to {self.settings.endpoint} lost; reconnecting with backoff")

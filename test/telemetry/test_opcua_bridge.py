@@ -12,7 +12,6 @@ from __future__ import annotations
 import asyncio
 import math
 import time
-from collections.abc import Iterator
 
 import pytest
 from opcua_controller import Controller, LossyLink, free_port, node_id
@@ -31,12 +30,6 @@ MAP = [
 ]
 
 
-@pytest.fixture(scope="module")
-def controller() -> Iterator[Controller]:
-    server = Controller().start()
-    yield server
-    server.close()
-
 
 def settings(endpoint: str, items: list[str] = MAP, **more: float) -> BridgeSettings:
     return BridgeSettings(endpoint, tuple(parse_map(items, "--node")), **more)
@@ -53,8 +46,8 @@ async def wait_for(samples: list[tuple[float, MachineSample]], test: object, tim
     raise TimeoutError(f"no matching sample in {timeout} s; last {samples[-1:]}")
 
 
-def test_a_speed_change_on_the_controller_is_bridged_within_one_load_block(controller: Controller) -> None:
-    controller.set("HeadSpeed", 55.0)
+def test_a_speed_change_on_the_controller_is_bridged_within_one_load_block(fresh_controller: Controller) -> None:
+    controller = fresh_controller
     samples: list[tuple[float, MachineSample]] = []
 
     async def scenario() -> tuple[float, MachineSample]:
@@ -79,9 +72,9 @@ def test_a_speed_change_on_the_controller_is_bridged_within_one_load_block(contr
     assert sequences == list(range(1, len(samples) + 1))
 
 
-def test_a_lost_connection_is_reconnected_with_backoff(controller: Controller) -> None:
+def test_a_lost_connection_is_reconnected_with_backoff(fresh_controller: Controller) -> None:
+    controller = fresh_controller
     link = LossyLink(controller).restore()
-    controller.set("HeadSpeed", 55.0)
     samples: list[tuple[float, MachineSample]] = []
     statuses: list[bool] = []
 
@@ -115,6 +108,26 @@ def test_a_lost_connection_is_reconnected_with_backoff(controller: Controller) -
     assert bridge.reconnects == 1 and bridge.connects == 2
     assert statuses[0] is True and statuses.count(False) >= 2 and statuses[-1] is True  # lost + refused attempts
     assert all(s.head_speed_rpm in (55.0, 31.0) for _, s in samples)
+
+
+def test_a_steady_machine_is_republished_so_that_silence_means_a_lost_link(fresh_controller: Controller) -> None:
+    samples: list[tuple[float, MachineSample]] = []
+
+    async def scenario() -> None:
+        bridge = OpcUaBridge(settings(fresh_controller.endpoint, MAP[:1], republish_s=0.1),
+                             lambda s: samples.append((time.monotonic(), s)))
+        stop = asyncio.Event()
+        task = asyncio.ensure_future(bridge.run(stop))
+        first = await wait_for(samples, lambda s: True, 30.0)
+        await wait_for(samples, lambda s: s.sequence >= 4, 10.0)  # nothing changed on the controller
+        stop.set()
+        await task
+        assert samples[3][0] - first >= 0.3 * 0.95  # not sooner than every republish_s
+
+    asyncio.run(scenario())
+    assert {s.t_s for _, s in samples} == {samples[0][1].t_s}  # the same instant: repeats, not new data
+    assert {s.head_speed_rpm for _, s in samples} == {55.0}
+    assert [s.sequence for _, s in samples] == list(range(1, len(samples) + 1))
 
 
 def test_backoff_doubles_up_to_its_cap() -> None:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from roadheader_twin_msgs.msg import AccelerationBlock
+from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators
 from ros_listener import Listener, dds_helpers
 
 from roadheader_twin import topics
@@ -74,6 +74,33 @@ def test_a_recording_is_played_sample_for_sample_with_its_start_time(recording: 
     expected = recording_blocks(recording, {"head.ax": "CH03_head_x", "head.ay": "CH04_head_y"})
     assert np.array_equal(data, np.hstack([b.data for b in expected.blocks]))
     assert not listener.messages(topics.ACCELERATION)  # the twin's own topic untouched
+
+
+def test_a_monitor_instance_on_the_machine_gives_the_recordings_own_numbers(recording: Path) -> None:
+    # a monitor in /machine (as `baseline` / side-by-side run it) hears /machine/acceleration; its last window's
+    # RMS and peak of head.ax are those of the file's samples in that window
+    domain = dds_helpers.private_domain_id()
+    listener = Listener(domain, {"/machine/condition": ConditionIndicators})
+    monitor = dds_helpers.spawn_node_process(
+        [sys.executable, "-m", "roadheader_twin.ros.run", "monitor", "--ros-args", "-r", "__ns:=/machine",
+         "-p", "reliable_input:=true"], dds_helpers.dds_env(domain))
+    try:
+        done = play(str(recording), "--map", "head.ax=CH03_head_x", "--rate", "0")
+        assert done.returncode == 0, done.stderr
+        last_index = round(T0 * FS) + N - 128
+        _, last = listener.wait(  # the window that ends with the recording's last sample
+            "/machine/condition", lambda m: round(stamp_ns(m.header.stamp) * 1e-9 * FS) == last_index + 127, 60)
+    finally:
+        dds_helpers.stop_process_group(monitor)
+        listener.close()
+    data = recording_blocks(recording, {"head.ax": "CH03_head_x"})
+    samples = np.hstack([b.data for b in data.blocks])[0]
+    start = int(last.first_sample_index) - round(T0 * FS)
+    window = samples[start : start + int(last.samples)]
+    assert last.channel == "head.ax" and int(last.samples) == round(1.0 * FS)  # window_s 1 s
+    assert last.rms == pytest.approx(np.sqrt(np.mean(window**2)), rel=1e-12)
+    assert last.peak == pytest.approx(np.max(np.abs(window)), rel=1e-12)
+    assert last.rms == pytest.approx(3.0 / np.sqrt(2), rel=0.01)  # a 3 m/s^2 sine
 
 
 def test_paced_playback_takes_at_least_the_recordings_duration(recording: Path, listener: Listener) -> None:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -27,12 +26,6 @@ def assert_one_line(done: subprocess.CompletedProcess[str], text: str) -> None:
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and text in lines[0] and "Traceback" not in done.stderr, done.stderr
 
-
-@pytest.fixture(scope="module")
-def controller() -> Iterator[Controller]:
-    server = Controller().start()
-    yield server
-    server.close()
 
 
 @pytest.fixture

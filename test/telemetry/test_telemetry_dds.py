@@ -14,6 +14,7 @@ process -> operating-point requests and /diagnostics, heard by a subscriber in t
 
 from __future__ import annotations
 
+import json
 import math
 import signal
 import subprocess
@@ -25,7 +26,7 @@ from pathlib import Path
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from opcua_controller import Controller, LossyLink, node_id
-from roadheader_twin_msgs.msg import MachineState, OperatingPoint
+from roadheader_twin_msgs.msg import OperatingPoint
 from ros_listener import Listener, dds_helpers
 from sensor_msgs.msg import JointState
 
@@ -63,8 +64,9 @@ def domain() -> int:
 
 @pytest.fixture
 def listener(domain: int) -> Iterator[Listener]:
+    # not /machine/state: a replay waits for one reader there, which must be the follower
     made = Listener(domain, {topics.OPERATING_POINT: OperatingPoint, topics.DIAGNOSTICS: DiagnosticArray,
-                             topics.MACHINE_STATE: MachineState, topics.MACHINE_JOINT_STATES: JointState})
+                             topics.MACHINE_JOINT_STATES: JointState})
     yield made
     made.close()
 
@@ -77,6 +79,16 @@ def start(args: list[str], domain: int) -> subprocess.Popen[str]:
     return dds_helpers.spawn_node_process(args, dds_helpers.dds_env(domain))
 
 
+def wait_for_follower(listener: Listener) -> None:
+    for topic in (topics.OPERATING_POINT, topics.DIAGNOSTICS):
+        dds_helpers.wait_until(lambda t=topic: listener.publishers(t) > 0, 60, f"the follower on {topic}")
+
+
+def follower_counts(summary: Path) -> dict[str, int]:
+    counts: dict[str, int] = json.loads(summary.read_text())["counts"]
+    return counts
+
+
 def follower_statuses(listener: Listener) -> list[tuple[float, object]]:
     return [(t, s) for t, m in listener.messages(topics.DIAGNOSTICS) for s in m.status
             if s.name == "machine_follower: telemetry"]
@@ -85,9 +97,10 @@ def follower_statuses(listener: Listener) -> list[tuple[float, object]]:
 def test_a_plc_log_replayed_gives_the_cores_requests(tmp_path: Path, domain: int, listener: Listener) -> None:
     path = tmp_path / "plc.csv"
     path.write_text("time,n_kopf,P_motor,f\n" + "".join(f"{t},{n},{p},{f}\n" for t, n, p, f in log_rows()))
-    follower = start([*FOLLOWER, "-p", "stale_after_s:=30.0"], domain)
+    summary = tmp_path / "follower.json"
+    follower = start([*FOLLOWER, "-p", "stale_after_s:=30.0", "-p", f"summary_file:={summary}"], domain)
     try:
-        dds_helpers.wait_until(lambda: listener.publishers(topics.OPERATING_POINT) > 0, 60, "the follower")
+        wait_for_follower(listener)
         replay = subprocess.run(
             [*CLI, "telemetry", "csv", str(path), *options("--map", CSV_MAP),
              "--wait-for-subscribers", "60"],
@@ -110,8 +123,8 @@ def test_a_plc_log_replayed_gives_the_cores_requests(tmp_path: Path, domain: int
     assert 5.0 not in [m.speed_rpm for m in got]  # the spike was held
     held = [s for _, s in follower_statuses(listener) if s.level == bytes([STALE]) and "held" in s.message]
     assert held and "head speed jumped 27 -> 5" in held[0].message
-    states = listener.messages(topics.MACHINE_STATE)
-    assert len(states) == 31 and [m.sequence for _, m in states] == list(range(1, 32))
+    counts = follower_counts(summary)  # written at the follower's SIGINT
+    assert counts["samples"] == 31 and counts["lost"] == 0 and counts["held"] == 1
 
 
 def test_a_bag_of_the_machines_topics_replayed_by_the_player(tmp_path: Path, domain: int,
@@ -122,9 +135,10 @@ def test_a_bag_of_the_machines_topics_replayed_by_the_player(tmp_path: Path, dom
     with BagWriter(bag) as writer:
         for sample in samples:
             writer.write(topics.MACHINE_STATE, round(sample.t_s * 1e9), machine_state_fields(sample))
-    follower = start([*FOLLOWER, "-p", "stale_after_s:=30.0"], domain)
+    summary = tmp_path / "follower.json"
+    follower = start([*FOLLOWER, "-p", "stale_after_s:=30.0", "-p", f"summary_file:={summary}"], domain)
     try:
-        dds_helpers.wait_until(lambda: listener.publishers(topics.OPERATING_POINT) > 0, 60, "the follower")
+        wait_for_follower(listener)
         played = subprocess.run([*CLI, "play", str(bag), "--no-clock", "--wait-for-subscribers", "60"],
                                 env=dds_helpers.dds_env(domain), capture_output=True, text=True, timeout=120,
                                 check=False)
@@ -136,18 +150,18 @@ def test_a_bag_of_the_machines_topics_replayed_by_the_player(tmp_path: Path, dom
         dds_helpers.stop_process_group(follower)
     got = [(m.request_id, m.speed_rpm, m.rock_f) for _, m in listener.messages(topics.OPERATING_POINT)]
     assert got == [(r.request_id, r.speed_rpm, r.rock_f) for r in wanted]
-    assert {m.source for _, m in listener.messages(topics.MACHINE_STATE)} == {"bag"}
+    assert follower_counts(summary)["samples"] == len(samples)
 
 
 def test_opcua_controller_to_request_within_one_load_block_and_stale_on_a_cut_link(
-    domain: int, listener: Listener
+    domain: int, listener: Listener, fresh_controller: Controller
 ) -> None:
-    controller = Controller().start()
+    controller = fresh_controller
     link = LossyLink(controller).restore()
     follower = start([*FOLLOWER, "-p", "stale_after_s:=0.5", "-p", "diagnostic_period_s:=0.2"], domain)
     bridge: subprocess.Popen[str] | None = None
     try:
-        dds_helpers.wait_until(lambda: listener.publishers(topics.OPERATING_POINT) > 0, 60, "the follower")
+        wait_for_follower(listener)
         nodes = [f"head_speed_rpm={node_id('HeadSpeed')}", f"motor_power_kw={node_id('MotorPower')}:W",
                  f"boom_swing_rad={node_id('BoomSwing')}:deg", f"boom_lift_rad={node_id('BoomLift')}:deg"]
         bridge = start([*CLI, "telemetry", "opcua", "--endpoint", link.endpoint,
@@ -185,4 +199,3 @@ def test_opcua_controller_to_request_within_one_load_block_and_stale_on_a_cut_li
             dds_helpers.stop_process_group(bridge)
         dds_helpers.stop_process_group(follower)
         link.cut()
-        controller.close()
