@@ -6,7 +6,9 @@ machine_emulator node, its controller: /machine/acceleration (its accelerometers
 /machine/state (its telemetry). Its /clock is remapped to /machine/clock (one clock per graph: the twin's).
 The twin gets a machine_follower, which turns /machine/state into requests on /roadheader/operating_point.
 Paced mode only (two twins in lock-step would not be a machine and its twin): fast is refused before anything
-starts. The machine's nodes are started before the twin's and stopped after them; their logs and summaries
+starts. The follower and then the machine's nodes are started before the twin's and stopped after them (the
+machine streams from its own start, not waiting for the follower: a follower that is slower to start misses
+the machine's first blocks, as it would a real machine's); their logs and summaries
 are <log_dir>/machine.<node>.log / .json, the follower's machine_follower.log / .json.
 """
 
@@ -63,6 +65,8 @@ def machine_params_document(options: BringupOptions) -> dict[str, Any]:
 
 def start_machine(sup: Supervisor, options: BringupOptions, shipped_params: Path | None) -> None:
     """Start the machine twin, its controller emulator, and the twin's follower."""
+    sup.start(FOLLOWER, [], command=["-m", RUN_MODULE, FOLLOWER, "--ros-args",  # first: it hears the machine's start
+                                     "-p", f"summary_file:={sup.log_dir / f'{FOLLOWER}.json'}"])
     params = sup.log_dir / MACHINE_PARAMS
     params.write_text(yaml.safe_dump(machine_params_document(options), sort_keys=False))
     remaps = ["-r", f"__ns:={topics.MACHINE_NAMESPACE}", "-r", f"{topics.CLOCK}:={topics.MACHINE_NAMESPACE}/clock"]
@@ -72,8 +76,6 @@ def start_machine(sup: Supervisor, options: BringupOptions, shipped_params: Path
         args = ["-m", RUN_MODULE, node, "--ros-args", *files, "--params-file", str(params),
                 "-p", f"summary_file:={sup.log_dir / f'{name}.json'}", *remaps]
         sup.start(name, [], command=args)
-    sup.start(FOLLOWER, [], command=["-m", RUN_MODULE, FOLLOWER, "--ros-args",
-                                     "-p", f"summary_file:={sup.log_dir / f'{FOLLOWER}.json'}"])
     seed = machine_seed(options)
     sup.echo(f"roadheader-twin up: machine emulator {options.machine_emulator} (seed {seed}) in "
              f"{topics.MACHINE_NAMESPACE}, followed by {FOLLOWER} -> {topics.OPERATING_POINT}")

@@ -29,6 +29,7 @@ from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -135,9 +136,7 @@ class MachineTelemetryNode(Node):
             if not pacer.wait(round(sample.t_s * 1e9), self.running):
                 break
             self.emit(sample)
-        with suppress(Exception):
-            from rclpy.duration import Duration
-
+        with suppress(Exception):  # a reader that went away: nothing to wait for
             self.pub_state.wait_for_all_acked(Duration(seconds=2.0))
         return self.counts
 
