@@ -76,7 +76,7 @@ def main(changes: int = 40, period_s: float = 0.5) -> None:
         print(f"controller -> /machine/state (bridge):            {percentiles(to_state)}")
         print(f"controller -> operating_point (bridge + follower): {percentiles(to_request)}")
         print(f"bridge CPU at {1 / period_s:g} Hz of changes: {100 * busy_slow / (wall1 - wall0):.2f} % of a core, "
-              f"{1e3 * busy_slow / samples_slow:.2f} ms per sample")
+              f"{1e3 * busy_slow / samples_slow:.2f} ms per change (10 Hz republish included)")
         print(f"bridge CPU at ~50 Hz of changes: {100 * busy_fast / (wall2 - wall1):.2f} % of a core, "
               f"{1e3 * busy_fast / 250:.2f} ms per change")
         print(f"load average: {' '.join(f'{x:.1f}' for x in psutil.getloadavg())}")
