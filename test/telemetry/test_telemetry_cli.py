@@ -76,3 +76,20 @@ def test_a_node_the_controller_does_not_have(controller: Controller) -> None:
 )
 def test_bad_bridge_arguments(args: list[str], text: str) -> None:
     assert_one_line(run("opcua", *args), text)
+
+
+@pytest.mark.parametrize(
+    ("node", "param", "text"),
+    [("machine_follower", "stale_after_s:=-1.0", "stale_after_s = -1.0: expected a finite number > 0"),
+     ("machine_follower", "speed_range_rpm:=[50.0, 10.0]", "speed_range_rpm"),
+     ("machine_follower", "stale_after:=1.0", "not a parameter of machine_follower"),
+     ("machine_telemetry", "source:=modbus", "expected one of csv, parquet, opcua"),
+     ("machine_player", "rate:=-2.0", "rate = -2.0")],
+)
+def test_bad_node_parameters_are_one_line_exit_2(node: str, param: str, text: str) -> None:
+    done = subprocess.run([sys.executable, "-m", "roadheader_twin.ros.run", node, "--ros-args", "-p", param],
+                          env=dds_helpers.dds_env(dds_helpers.private_domain_id()), capture_output=True, text=True,
+                          timeout=120, check=False)
+    assert done.returncode == 2, done.stdout + done.stderr
+    output = (done.stdout + done.stderr).strip()
+    assert text in output and "Traceback" not in output
