@@ -21,7 +21,7 @@ import yaml
 
 from roadheader_twin import topics
 from roadheader_twin.config import load_config
-from roadheader_twin.errors import ArgumentError
+from roadheader_twin.errors import ArgumentError, ConfigError
 from roadheader_twin.ros.registry import STAGES
 
 if TYPE_CHECKING:
@@ -40,7 +40,11 @@ def check_machine_options(options: BringupOptions) -> None:
         return
     if options.mode != "paced":
         raise ArgumentError("--machine-emulator: paced mode only (the machine and its twin run on the wall clock)")
-    load_config(options.machine_emulator, options.machine_overrides)
+    try:
+        load_config(options.machine_emulator, options.machine_overrides)
+    except ConfigError as error:  # named as the user gave it: the machine's options, not the twin's
+        text = str(error).replace("--condition", "--machine-emulator").replace("--set", "--machine-set")
+        raise ConfigError(text) from None
 
 
 def machine_seed(options: BringupOptions) -> int:

@@ -71,9 +71,11 @@ def test_the_whole_loop_runs_on_one_computer(tmp_path: Path, listener: Listener)
 
 
 def test_fast_mode_and_a_bad_machine_condition_are_refused_before_anything_starts(tmp_path: Path) -> None:
-    for extra, text in ((["--mode", "fast"], "--machine-emulator: paced mode only"),
-                        (["--machine-set", "drive.speed_rpm=-3"], "drive.speed_rpm")):
-        done = subprocess.run([*CLI, "up", "--machine-emulator", "fp10", "--duration", "1", *extra],
+    for extra, text in ((["--machine-emulator", "fp10", "--mode", "fast"], "--machine-emulator: paced mode only"),
+                        (["--machine-emulator", "fp10", "--machine-set", "drive.speed_rpm=-3"],
+                         "--machine-set drive.speed_rpm=-3: drive.speed_rpm = -3: out of range"),
+                        (["--machine-emulator", "nope"], "--machine-emulator 'nope': expected one of fp6, fp10")):
+        done = subprocess.run([*CLI, "up", "--duration", "1", *extra],
                               capture_output=True, text=True, timeout=120, check=False)
         assert done.returncode == 2 and text in done.stderr, done.stderr
         assert len(done.stderr.strip().splitlines()) == 1
