@@ -52,6 +52,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=list(args.monitor_params),
+        follow=args.follow,
         machine_emulator=args.machine_emulator,
         machine_seed=args.machine_seed,
         machine_overrides=list(args.machine_overrides),
@@ -110,6 +111,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--monitor-param", metavar="NAME=VALUE", action="append", default=[], dest="monitor_params",
         help="with --dashboard: a monitor parameter from the start, e.g. alert_mm_s=30 (repeatable; "
         "docs/monitoring.md)",
+    )
+    up.add_argument(
+        "--follow", action="store_true",
+        help="also run the machine_follower: the machine's /machine/state (telemetry csv|parquet|opcua, a bag) "
+        "becomes operating-point requests of the twin (docs/sync.md)",
     )
     up.add_argument(
         "--machine-emulator", metavar="CONDITION",

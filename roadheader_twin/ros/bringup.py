@@ -48,7 +48,7 @@ import yaml
 
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
-from roadheader_twin.ros.machine_bringup import MACHINE_NODES, check_machine_options, start_machine
+from roadheader_twin.ros.machine_bringup import MACHINE_NODES, check_machine_options, start_follower, start_machine
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
 from roadheader_twin.topics import NAMESPACE, in_namespace
 
@@ -87,6 +87,7 @@ class BringupOptions:
     dashboard: bool = False  # also run the monitor node and `roadheader-twin dashboard` (docs/monitoring.md)
     dashboard_ports: tuple[int, int] = (8765, 8080)  # WebSocket, page
     monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
+    follow: bool = False  # also run the machine_follower (/machine/state -> operating_point)
     machine_emulator: str | None = None  # CONDITION of a second twin as the machine (ros/machine_bringup.py)
     machine_seed: int | None = None  # its seed (None: seed + 1)
     machine_overrides: list[str] = field(default_factory=list)  # its --set items
@@ -494,6 +495,8 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
         _start_monitoring(sup, options)
     if options.machine_emulator is not None:
         start_machine(sup, options, shipped_file(PARAMS_YAML))
+    elif options.follow:
+        start_follower(sup)
     for name in PRODUCERS:
         sup.start(name, [])
 

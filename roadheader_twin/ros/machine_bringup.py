@@ -9,7 +9,8 @@ Paced mode only (two twins in lock-step would not be a machine and its twin): fa
 starts. The follower and then the machine's nodes are started before the twin's and stopped after them (the
 machine streams from its own start, not waiting for the follower: a follower that is slower to start misses
 the machine's first blocks, as it would a real machine's); their logs and summaries
-are <log_dir>/machine.<node>.log / .json, the follower's machine_follower.log / .json.
+are <log_dir>/machine.<node>.log / .json, the follower's machine_follower.log / .json. `up --follow` starts
+the follower alone, for a real machine whose telemetry comes from a bag, a PLC log or the OPC UA bridge.
 """
 
 from __future__ import annotations
@@ -67,10 +68,16 @@ def machine_params_document(options: BringupOptions) -> dict[str, Any]:
     return {"/**": {"ros__parameters": shared}}
 
 
-def start_machine(sup: Supervisor, options: BringupOptions, shipped_params: Path | None) -> None:
-    """Start the machine twin, its controller emulator, and the twin's follower."""
-    sup.start(FOLLOWER, [], command=["-m", RUN_MODULE, FOLLOWER, "--ros-args",  # first: it hears the machine's start
+def start_follower(sup: Supervisor) -> None:
+    """The twin's machine_follower (`up --follow`, and first of `--machine-emulator`)."""
+    sup.start(FOLLOWER, [], command=["-m", RUN_MODULE, FOLLOWER, "--ros-args",
                                      "-p", f"summary_file:={sup.log_dir / f'{FOLLOWER}.json'}"])
+    sup.echo(f"roadheader-twin up: {FOLLOWER} {topics.MACHINE_STATE} -> {topics.OPERATING_POINT}")
+
+
+def start_machine(sup: Supervisor, options: BringupOptions, shipped_params: Path | None) -> None:
+    """Start the twin's follower (first: it hears the machine's start), the machine twin and its emulator."""
+    start_follower(sup)
     params = sup.log_dir / MACHINE_PARAMS
     params.write_text(yaml.safe_dump(machine_params_document(options), sort_keys=False))
     remaps = ["-r", f"__ns:={topics.MACHINE_NAMESPACE}", "-r", f"{topics.CLOCK}:={topics.MACHINE_NAMESPACE}/clock"]
@@ -82,4 +89,4 @@ def start_machine(sup: Supervisor, options: BringupOptions, shipped_params: Path
         sup.start(name, [], command=args)
     seed = machine_seed(options)
     sup.echo(f"roadheader-twin up: machine emulator {options.machine_emulator} (seed {seed}) in "
-             f"{topics.MACHINE_NAMESPACE}, followed by {FOLLOWER} -> {topics.OPERATING_POINT}")
+             f"{topics.MACHINE_NAMESPACE}")

@@ -70,6 +70,29 @@ def test_the_whole_loop_runs_on_one_computer(tmp_path: Path, listener: Listener)
     assert counts["samples"] >= 10 and counts["held"] <= 0.1 * counts["samples"]  # the machine is plausible
 
 
+def test_up_follow_runs_the_follower_for_a_real_machines_telemetry(tmp_path: Path) -> None:
+    # the twin with --follow; the "machine" is a PLC log replayed by `telemetry csv` meanwhile
+    log = tmp_path / "plc.csv"
+    log.write_text("time,n,f\n" + "".join(f"{0.1 * k:.1f},{55.0 - 0.5 * k},{6 if k < 10 else 10}\n"
+                                          for k in range(20)), encoding="utf-8")
+    env = dds_helpers.dds_env(dds_helpers.private_domain_id())
+    up = dds_helpers.spawn_node_process([*CLI, "up", "--follow", "--duration", "8", "--log-dir",
+                                         str(tmp_path / "logs")], env)
+    try:
+        replay = subprocess.run([*CLI, "telemetry", "csv", str(log), "--map", "head_speed_rpm=n", "--map",
+                                 "rock_f=f", "--wait-for-subscribers", "300"], env=env, capture_output=True,
+                                text=True, timeout=400, check=False)
+        assert replay.returncode == 0, replay.stderr
+        output, _ = up.communicate(timeout=600)
+    finally:
+        dds_helpers.stop_process_group(up)
+    assert up.returncode == 0, output[-3000:]
+    assert "machine_follower /machine/state -> /roadheader/operating_point" in output
+    summary = json.loads((tmp_path / "logs" / "machine_follower.json").read_text())
+    assert summary["counts"]["samples"] == 20 and summary["counts"]["requests"] == 20  # 0.5 r/min steps
+    assert summary["last_request"]["speed_rpm"] == 45.5 and summary["last_request"]["rock_f"] == 10.0
+
+
 def test_fast_mode_and_a_bad_machine_condition_are_refused_before_anything_starts(tmp_path: Path) -> None:
     for extra, text in ((["--machine-emulator", "fp10", "--mode", "fast"], "--machine-emulator: paced mode only"),
                         (["--machine-emulator", "fp10", "--machine-set", "drive.speed_rpm=-3"],
