@@ -113,8 +113,10 @@ SPECS: tuple[TopicSpec, ...] = (
               "rock strength f with its uncertainty and class probabilities"),
     TopicSpec("bearing_life", f"{MSG_PACKAGE}/msg/BearingLife", "block", "load_estimator",
               "ISO 281 life per bearing from the estimated loads"),
-    TopicSpec(f"{MACHINE_NAMESPACE}/state", f"{MSG_PACKAGE}/msg/MachineState", "block", "telemetry bridge",
-              "the machine controller's state at its own rate", recorded=False),
+    TopicSpec(f"{MACHINE_NAMESPACE}/state", f"{MSG_PACKAGE}/msg/MachineState", "block", "machine_telemetry",
+              "the machine controller's state at its own rate (docs/sync.md)"),
+    TopicSpec(f"{MACHINE_NAMESPACE}/joint_states", "sensor_msgs/msg/JointState", "block", "machine_telemetry",
+              "the boom's swing and lift angles, with each MachineState"),
 )
 BY_RELATIVE: dict[str, TopicSpec] = {spec.relative: spec for spec in SPECS}
 IMU_SPEC = BY_RELATIVE["imu/{point}"]
@@ -161,7 +163,8 @@ ESTIMATED_BEARING_LOAD = _canonical("estimated_bearing_load")
 ROCK_ESTIMATE = _canonical("rock_estimate")
 BEARING_LIFE = _canonical("bearing_life")
 MACHINE_STATE = _canonical(f"{MACHINE_NAMESPACE}/state")
-MACHINE_ACCELERATION = topic_name(spec("acceleration"), MACHINE_NAMESPACE)  # the machine's, as a twin in /machine
+# the machine's accelerations: `play --as machine`, or the machine emulator's accelerometer (a twin in /machine)
+MACHINE_ACCELERATION = topic_name(spec("acceleration"), MACHINE_NAMESPACE)
 
 CUTTING_LOAD_TYPE = spec("cutting_load").type
 ROTOR_STATE_TYPE = spec("rotor_state").type
@@ -180,6 +183,8 @@ BEARING_LOAD_ESTIMATE_TYPE = spec("estimated_bearing_load").type
 ROCK_ESTIMATE_TYPE = spec("rock_estimate").type
 BEARING_LIFE_TYPE = spec("bearing_life").type
 MACHINE_STATE_TYPE = spec(f"{MACHINE_NAMESPACE}/state").type
+MACHINE_JOINT_STATES = _canonical(f"{MACHINE_NAMESPACE}/joint_states")
+JOINT_STATE_TYPE = spec(f"{MACHINE_NAMESPACE}/joint_states").type
 
 # REP 103 frame ids of the mount points (x forward along the swing direction, y up, z = x cross y).
 FRAME_IDS = {
@@ -206,6 +211,12 @@ def imu_topic(point: str) -> str:
 def relative(topic: str) -> str:
     """The name a node uses for a canonical topic: relative to NAMESPACE ('cutting_load'), /clock as is."""
     prefix = NAMESPACE + "/"
+    return topic[len(prefix) :] if topic.startswith(prefix) else topic
+
+
+def relative_in(topic: str, namespace: str) -> str:
+    """The name a node in `namespace` uses for `topic` of that namespace ('/machine/state' -> 'state')."""
+    prefix = namespace.rstrip("/") + "/"
     return topic[len(prefix) :] if topic.startswith(prefix) else topic
 
 

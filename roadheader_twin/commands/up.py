@@ -75,6 +75,10 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=list(args.monitor_params),
         namespace=args.namespace,
+        follow=args.follow,
+        machine_emulator=args.machine_emulator,
+        machine_seed=args.machine_seed,
+        machine_overrides=list(args.machine_overrides),
     )
     return run_bringup(options).exit_code
 
@@ -135,5 +139,20 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--monitor-param", metavar="NAME=VALUE", action="append", default=[], dest="monitor_params",
         help="with --dashboard: a monitor parameter from the start, e.g. alert_mm_s=30 (repeatable; "
         "docs/monitoring.md)",
+    )
+    up.add_argument(
+        "--follow", action="store_true",
+        help="also run the machine_follower: the machine's /machine/state (telemetry csv|parquet|opcua, a bag) "
+        "becomes operating-point requests of the twin (docs/sync.md)",
+    )
+    up.add_argument(
+        "--machine-emulator", metavar="CONDITION",
+        help="also run a second twin as the machine in /machine (its telemetry on /machine/state, its "
+        "accelerations on /machine/acceleration) and the follower (paced only; docs/sync.md)",
+    )
+    up.add_argument("--machine-seed", type=seed, help="with --machine-emulator: the machine's seed (default seed + 1)")
+    up.add_argument(
+        "--machine-set", dest="machine_overrides", action="append", default=[], metavar="KEY=VALUE",
+        help="with --machine-emulator: a configuration override of the machine (repeatable)",
     )
     up.set_defaults(handler=cmd_up)

@@ -52,7 +52,9 @@ import yaml
 from roadheader_twin import topics
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
+from roadheader_twin.ros.machine_bringup import MACHINE_NODES, check_machine_options, start_follower, start_machine
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
+from roadheader_twin.topics import NAMESPACE, in_namespace
 
 PRODUCERS = STAGES  # start order: downstream first
 RUN_MODULE = "roadheader_twin.ros.run"  # quiet on a signal while the node still imports
@@ -92,6 +94,10 @@ class BringupOptions:
     monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
     namespace: str = topics.NAMESPACE  # of every node and topic (/clock, /diagnostics stay global); a bag keeps
     # the canonical names, so a twin run in /machine (the machine emulator) records like the twin
+    follow: bool = False  # also run the machine_follower (/machine/state -> operating_point)
+    machine_emulator: str | None = None  # CONDITION of a second twin as the machine (ros/machine_bringup.py)
+    machine_seed: int | None = None  # its seed (None: seed + 1)
+    machine_overrides: list[str] = field(default_factory=list)  # its --set items
 
 
 @dataclass
@@ -416,6 +422,7 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
             "--duration inf --mode fast: an unbounded run is paced only (fast mode needs a finite duration)"
         )
     config = load_config(options.condition, options.overrides)  # fail fast, one line, exit 2
+    check_machine_options(options)
     if options.monitor_params:
         if not options.dashboard:
             raise ArgumentError("--monitor-param needs --dashboard (the monitor runs with the dashboard)")
@@ -497,6 +504,10 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
             sup.wait_recorder(bag_dir)
     if options.dashboard:
         _start_monitoring(sup, options)
+    if options.machine_emulator is not None:
+        start_machine(sup, options, shipped_file(PARAMS_YAML))
+    elif options.follow:
+        start_follower(sup)
     for name in PRODUCERS:  # with --record they import alongside the recorder: their streams wait for it
         sup.start(name, [])
     if options.record_dir is not None:
@@ -539,6 +550,7 @@ def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> No
         sup.signal(PRODUCERS[-1], signal.SIGINT)
         sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
     sup.stop(tuple(reversed(PRODUCERS)))
+    sup.stop(MACHINE_NODES)  # up --machine-emulator: the machine and the follower after the twin
     sup.stop(MONITORING)  # running until stopped (SIGINT: last diagnostics, summary)
     # the recorder drains: up to 4 s for the producers to go, then its readers' backlog (long on a busy machine)
     sup.stop((RECORDER,), grace=RECORDER_GRACE_S)
@@ -567,8 +579,9 @@ def _collect(sup: Supervisor, options: BringupOptions, report: RunReport) -> Non
     lasts = [s["wall_last_publish"] for s in summaries.values() if s.get("wall_last_publish")]
     if firsts and lasts:
         report.stream_wall_s = max(lasts) - min(firsts)
-    for summary in summaries.values():
-        report.published.update(summary.get("published", {}))
+    for summary in summaries.values():  # a machine twin's canonical topics under its own namespace
+        namespace = summary.get("namespace", NAMESPACE)
+        report.published.update({in_namespace(t, namespace): n for t, n in summary.get("published", {}).items()})
         report.lost_samples += int(summary.get("lost_samples", 0))
     # the sim time the *simulation* reached (the load generator runs ahead of it), even when a node was
     # killed mid-run: its summary is its last heartbeat (<= 0.5 s old)

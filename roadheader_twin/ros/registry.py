@@ -86,6 +86,32 @@ NODES: tuple[NodeEntry, ...] = (
         "rosbag2 MCAP bag -> topics, /clock",
         _names("bag rate loop start_offset topics publish_clock clock_rate_hz wait_for_subscribers_s"),
     ),
+    NodeEntry(
+        "machine_telemetry",
+        "tool",
+        "PLC log (CSV / Parquet) or OPC UA controller -> /machine/state",
+        _names(
+            "source file map time_column time_unit delimiter decimal rate wait_for_subscribers_s endpoint nodes "
+            "publishing_interval_ms republish_s"
+        ),
+    ),
+    NodeEntry(
+        "machine_follower",
+        "tool",
+        "/machine/state -> operating_point requests, STALE on /diagnostics",
+        _names(
+            "stale_after_s max_speed_rate_rpm_per_s speed_noise_rpm max_power_rate_kw_per_s power_noise_kw "
+            "speed_range_rpm confirm_samples speed_deadband_rpm swing_deadband_m_per_min rock_deadband_f ramp_s "
+            "state_topic diagnostic_period_s summary_file"
+        ),
+    ),
+    NodeEntry("machine_emulator", "tool", "the machine twin's RotorState -> /machine/state (up --machine-emulator)"),
+    NodeEntry(
+        "machine_player",
+        "tool",
+        "LMS recording (UFF, .mat, CSV) -> /machine/acceleration at its rate",
+        _names("file map rate wait_for_subscribers_s"),
+    ),
 )
 
 STAGES: tuple[str, ...] = tuple(n.name for n in NODES if n.role == "stage")  # start order: downstream first
