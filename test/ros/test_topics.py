@@ -59,7 +59,8 @@ def test_every_spec_is_named_in_any_namespace_and_found_back() -> None:
         assert topics.canonical(name, machine) == spec.name  # a bag of the machine twin reads like the twin's
     assert topics.topic_name(topics.spec("acceleration"), machine) == topics.MACHINE_ACCELERATION
     assert topics.spec_of("/roadheader/imu/mid") is topics.IMU_SPEC and topics.spec_of("/other/x") is None
-    assert topics.spec_of(topics.MACHINE_STATE) is not None and topics.MACHINE_STATE in TWIN_TOPICS  # recorded beside the twin
+    assert topics.spec_of(topics.MACHINE_STATE) is not None
+    assert topics.MACHINE_STATE in TWIN_TOPICS  # recorded beside the twin
 
 
 def test_bag_table_and_node_qos_derive_from_the_specs() -> None:
