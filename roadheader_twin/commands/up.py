@@ -27,6 +27,19 @@ def duration_or_unbounded(text: str) -> float:
     return positive_float(text)
 
 
+def baseline_param(path: str, dashboard: bool) -> str:
+    """`up --baseline FILE` as the monitor's `baseline` parameter (the file read now: a bad one is exit 2)."""
+    import json
+
+    from roadheader_twin.errors import ArgumentError
+    from roadheader_twin.monitor.baseline import load_baseline
+
+    if not dashboard:
+        raise ArgumentError("--baseline: only with --dashboard (the monitor it configures runs with it)")
+    load_baseline(path)
+    return f"baseline={json.dumps(str(Path(path).resolve()))}"  # a YAML string, whatever the path holds
+
+
 def cmd_up(args: argparse.Namespace) -> int:
     """Start the nodes, supervise them until the run ends (or Ctrl-C), print the run report."""
     from roadheader_twin.ros.bringup import BringupOptions, run_bringup
@@ -36,6 +49,9 @@ def cmd_up(args: argparse.Namespace) -> int:
 
         check_port("127.0.0.1", args.dashboard_port, "ws")
         check_port("127.0.0.1", args.http_port, "http")
+    monitor_params = list(args.monitor_params)
+    if args.baseline is not None:
+        monitor_params.append(baseline_param(args.baseline, args.dashboard))
 
     options = BringupOptions(
         condition=args.condition,
@@ -51,7 +67,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         silence_timeout=args.silence_timeout,
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
-        monitor_params=list(args.monitor_params),
+        monitor_params=monitor_params,
     )
     return run_bringup(options).exit_code
 
@@ -107,5 +123,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--monitor-param", metavar="NAME=VALUE", action="append", default=[], dest="monitor_params",
         help="with --dashboard: a monitor parameter from the start, e.g. alert_mm_s=30 (repeatable; "
         "docs/monitoring.md)",
+    )
+    up.add_argument(
+        "--baseline", metavar="FILE",
+        help="with --dashboard: the monitor's alert/trip levels from a baseline (roadheader-twin baseline; "
+        "docs/sync.md)",
     )
     up.set_defaults(handler=cmd_up)

@@ -31,6 +31,7 @@ from roadheader_twin.channels import Channel, Spectrum
 from roadheader_twin.errors import TwinError
 from roadheader_twin.monitor import indicators
 from roadheader_twin.monitor.alarms import AlarmEvent, AlarmLimits, AlarmTracker
+from roadheader_twin.monitor.baseline import Baseline, BaselinePoint
 from roadheader_twin.monitor.window import SampleRing
 from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES, zone_of
 
@@ -59,6 +60,7 @@ class MonitorSettings:
     spectrum_record_s: float = 8.0
     zone_table: str = DEFAULT_TABLE
     limits: AlarmLimits = field(default_factory=lambda: AlarmLimits(*ZONE_TABLES[DEFAULT_TABLE][1:]))
+    baseline: Baseline | None = None  # per-channel alert/trip of the healthy twin (monitor/baseline.py)
 
     def check(self) -> None:
         """Raise MonitorSettingsError naming the first bad setting."""
@@ -81,6 +83,10 @@ class MonitorSettings:
         problem = self.limits.problem()
         if problem is not None:
             raise MonitorSettingsError(problem)
+        if self.baseline is not None:
+            mismatch = self.baseline.mismatch(self.window_s, self.velocity_band_hz, self.band_edges_hz)
+            if mismatch:
+                raise MonitorSettingsError(mismatch)
 
 
 @dataclass(frozen=True)
@@ -162,8 +168,29 @@ class ConditionMonitor:
         self._next_spectrum: int | None = None
         self._trackers: dict[str, AlarmTracker] = {}
         self._kernel: indicators.OrderKernel | None = None
+        self._point: BaselinePoint | None = None
 
     # ------------------------------------------------------------------------------------------- control
+
+    def baseline_point(self) -> BaselinePoint | None:
+        """The baseline's operating point in use: the one nearest the measured head speed (None: no baseline)."""
+        baseline = self.settings.baseline
+        if baseline is None:
+            return None
+        if self._point is None:
+            self._point = baseline.point_for(60.0 * self.rotation_hz)
+        return self._point
+
+    def limits_for(self, channel: str) -> AlarmLimits | None:
+        """The alarm limits that judge `channel`'s velocity RMS: the baseline's at the current operating point,
+        else the zone table's (settings.limits) for a translational channel; None: not judged."""
+        point = self.baseline_point()
+        if point is not None:
+            limits = point.limits(channel, self.settings.limits)
+            if limits is not None:
+                return limits
+        unit = self._units[self._channels.index(channel)] if channel in self._channels else LINEAR_UNIT
+        return self.settings.limits if unit == LINEAR_UNIT else None
 
     def set_rotation(self, rotation_hz: float) -> None:
         """The measured head speed f_r in Hz (NaN: unknown). The order kernel is rebuilt (~1.5 ms) when the
@@ -172,14 +199,16 @@ class ConditionMonitor:
             rotation_hz - self.rotation_hz
         ) > self.speed_tolerance * abs(self.rotation_hz):
             self.rotation_hz = float(rotation_hz)
+            self._point = None  # the baseline's operating point is chosen again
 
     def update_settings(self, settings: MonitorSettings) -> None:
         """New settings while running (thresholds, bands, windows); alarm levels are kept, windows refilled
         only if the buffer must grow."""
         settings.check()
         self.settings = settings
+        self._point = None
         for tracker in self._trackers.values():
-            tracker.limits = settings.limits
+            tracker.limits = self.limits_for(tracker.channel) or settings.limits
         if self._ring is not None and self._capacity(self._rate) > self._ring.capacity:
             self._ring = None  # rebuilt (empty) with the next block
             self._next_index = None
@@ -250,7 +279,10 @@ class ConditionMonitor:
         for c, name in enumerate(self._channels):
             linear = self._units[c] == LINEAR_UNIT
             tracker = self._trackers[name]
-            if linear and full:
+            limits = self.limits_for(name)
+            judged = limits is not None
+            if limits is not None and full:
+                tracker.limits = limits
                 event = tracker.update(float(velocity[c]), t_s)
                 if event is not None:
                     events.append(event)
@@ -278,7 +310,7 @@ class ConditionMonitor:
                     order_frequencies_hz=tuple(float(f) for f in lines.frequencies_hz),
                     order_amplitude=tuple(float(a) for a in orders[c]),
                     zone=zone_of(float(velocity[c]), s.zone_table) if linear else "",
-                    level=tracker.level if linear else 0,
+                    level=tracker.level if judged else 0,
                 )
             )
         return tuple(out), tuple(events)

@@ -56,15 +56,19 @@ def spectrum_fields(spectrum: Spectrum, spectra: SpectrumSet) -> Fields:
 
 
 def status_fields(
-    node: str, c: ChannelCondition, level: int, limits: AlarmLimits, zone_table: str, stale_s: float | None
+    node: str, c: ChannelCondition, level: int, limits: AlarmLimits | None, zone_table: str, stale_s: float | None,
+    levels_from: str = "",
 ) -> Fields:
-    """diagnostic_msgs/DiagnosticStatus of one channel; `stale_s` = s without data (then level is STALE)."""
+    """diagnostic_msgs/DiagnosticStatus of one channel; `stale_s` = s without data (then level is STALE);
+    `limits` None: the channel is not judged; `levels_from` says where the limits come from (a baseline file)."""
     if stale_s is not None:
         level, message = STALE, f"no data for {stale_s:.1f} s"
-    elif c.velocity_unit == "mm/s":
+    elif limits is not None:
+        zone = f", zone {c.zone} ({zone_table}, a convention)" if c.zone else ""
+        source = f" (baseline {levels_from})" if levels_from else ""
         message = (
-            f"{LEVEL_NAMES[level]}: velocity {c.velocity_rms:.3g} mm/s, zone {c.zone} ({zone_table}, a convention); "
-            f"alert {limits.alert:g}, trip {limits.trip:g} mm/s"
+            f"{LEVEL_NAMES[level]}: velocity {c.velocity_rms:.3g} {c.velocity_unit}{zone}; "
+            f"alert {limits.alert:.4g}, trip {limits.trip:.4g} {c.velocity_unit}{source}"
         )
     else:
         message = f"no velocity thresholds for {c.unit} channels (velocity {c.velocity_rms:.3g} {c.velocity_unit})"

@@ -37,6 +37,7 @@ from std_srvs.srv import Trigger
 from roadheader_twin import topics
 from roadheader_twin.io.wire.messages import sensor_block_from_msg, state_block_from_msg
 from roadheader_twin.monitor.alarms import LEVEL_NAMES, AlarmLimits
+from roadheader_twin.monitor.baseline import load_baseline
 from roadheader_twin.monitor.core import (
     ChannelCondition,
     ConditionMonitor,
@@ -72,6 +73,8 @@ MONITOR_PARAMS: dict[str, tuple[Any, str]] = {
     "deadband": (0.1, "fraction of a threshold the value must fall below it to leave a level"),
     "min_duration_s": (0.5, "s of sim time a new level must hold before it is taken"),
     "latching": (False, "levels stay until reset_alarms"),
+    "baseline": ("", "path of a baseline YAML (roadheader-twin baseline): per-channel alert/trip from the healthy "
+                 "twin at the nearest operating point; '' = alert_mm_s/trip_mm_s (docs/sync.md)"),
     "stale_after_s": (2.0, "wall s without data before the statuses turn STALE"),
     "diagnostic_period_s": (1.0, "wall s between two DiagnosticArray messages"),
     "reliable_input": (False, "subscribe reliable (lock-step tests); default best effort (never stalls the twin)"),
@@ -122,6 +125,7 @@ def settings_from(values: dict[str, Any], mesh_teeth: int) -> MonitorSettings:
         limits=AlarmLimits(
             values["alert_mm_s"], values["trip_mm_s"], values["deadband"], values["min_duration_s"], values["latching"]
         ),
+        baseline=load_baseline(values["baseline"]) if values.get("baseline") else None,
     )
     settings.check()
     return settings
@@ -211,11 +215,13 @@ class MonitorNode(Node):
         stale = idle if idle > self.values["stale_after_s"] else None
         levels = self.monitor.levels()
         settings = self.monitor.settings
+        source = settings.baseline.source if settings.baseline is not None else ""
         statuses = []
         for name, condition in self.latest.items():
+            limits = self.monitor.limits_for(name)
             fields = status_fields(
-                self.get_name(), condition, levels.get(name, 0) if condition.velocity_unit == "mm/s" else 0,
-                settings.limits, settings.zone_table, stale,
+                self.get_name(), condition, levels.get(name, 0) if limits is not None else 0,
+                limits, settings.zone_table, stale, source if limits is not settings.limits else "",
             )
             fields["level"] = bytes([fields["level"]])
             statuses.append(fields)
