@@ -70,6 +70,7 @@ class DashboardOptions:
     http_port: int = 8080
     topics: tuple[str, ...] = ()  # explicit topics (relative names resolve in the namespace); () = all twin topics
     rotor_state: bool = False
+    machine_namespace: str = "/machine"  # the machine's topics (telemetry, accelerations, its monitor), side by side
     backlog: int = 1024
     discovery_period_s: float = 0.5
 
@@ -81,9 +82,12 @@ class DashboardOptions:
         """True for a topic to forward (besides /clock, which is the server time)."""
         if self.topics:
             return topic in {self.resolve(t) for t in self.topics}
-        if topic == self.resolve(topics.ROTOR_STATE.rsplit("/", 1)[1]):
+        rotor_state = topics.ROTOR_STATE.rsplit("/", 1)[1]
+        machine = self.machine_namespace.rstrip("/") + "/"
+        if topic in (self.resolve(rotor_state), machine + rotor_state):
             return self.rotor_state
-        return topic.startswith(self.namespace.rstrip("/") + "/") or topic == topics.DIAGNOSTICS
+        return (topic.startswith(self.namespace.rstrip("/") + "/") or topic == topics.DIAGNOSTICS
+                or (bool(self.machine_namespace) and topic.startswith(machine)))
 
 
 def best_effort(depth: int = 10) -> QoSProfile:

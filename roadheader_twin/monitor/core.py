@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,7 @@ from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES, zone_of
 PHI_H = 8  # index of the head's torsional perturbation in the 9-DOF vector of eq 22 (A-T1)
 LINEAR_UNIT = "m/s^2"
 SEGMENT_S = 1.0 / DEFAULT_RESOLUTION_HZ  # s, Welch segment of A-N8 (0.25 Hz)
+ORDER_REVS = 2  # revolutions per order-map segment: order resolution 1/2 (analysis/order_map.py)
 MIN_SAMPLES = 16  # fewer samples than this give no indicators (start of a run, right after a gap)
 
 
@@ -130,11 +132,13 @@ class SpectrumSet:
 
 @dataclass(frozen=True)
 class MonitorUpdate:
-    """What one block gives: a condition per channel, perhaps spectra, any alarm level changes."""
+    """What one block gives: a condition per channel, perhaps spectra and order spectra (with the spectra,
+    once the record spans ORDER_REVS revolutions at a known speed), any alarm level changes."""
 
     conditions: tuple[ChannelCondition, ...]
     spectra: SpectrumSet | None
     events: tuple[AlarmEvent, ...]
+    order_spectra: SpectrumSet | None = None
 
 
 def rotation_hz_from_state(block: StateBlock, speed_rpm: float) -> float:
@@ -169,6 +173,8 @@ class ConditionMonitor:
         self._trackers: dict[str, AlarmTracker] = {}
         self._kernel: indicators.OrderKernel | None = None
         self._point: BaselinePoint | None = None
+        self._speed_t: deque[float] = deque()  # sim time of each block's last sample (s)
+        self._speed_hz: deque[float] = deque()  # the measured f_r then (Hz)
 
     # ------------------------------------------------------------------------------------------- control
 
@@ -233,8 +239,15 @@ class ConditionMonitor:
         self._ring.append(np.asarray(block.data, dtype=np.float64))
         self._next_index = block.first_index + len(block)
         self.blocks += 1
+        self._speed_t.append((self._next_index - 1) / self._rate)
+        self._speed_hz.append(self.rotation_hz)
+        horizon = self._speed_t[-1] - self._ring.capacity / self._rate - 1.0
+        while self._speed_t and self._speed_t[0] < horizon:
+            self._speed_t.popleft()
+            self._speed_hz.popleft()
         conditions, events = self._conditions()
-        return MonitorUpdate(conditions, self._spectra(), events)
+        spectra = self._spectra()
+        return MonitorUpdate(conditions, spectra, events, self._order_spectra() if spectra is not None else None)
 
     def _capacity(self, rate: float) -> int:
         s = self.settings
@@ -254,6 +267,8 @@ class ConditionMonitor:
             self._ring.clear()
         if self._ring.size == 0:
             self._next_spectrum = block.first_index + round(SEGMENT_S * self._rate)  # end index of the first PSD
+            self._speed_t.clear()
+            self._speed_hz.clear()
 
     def _conditions(self) -> tuple[tuple[ChannelCondition, ...], tuple[AlarmEvent, ...]]:
         assert self._ring is not None and self._next_index is not None
@@ -333,3 +348,29 @@ class ConditionMonitor:
         n_dec, fs_dec = resampled_size(n, fs, DEFAULT_DECIMATE_HZ)
         averages = n_segments(n_dec, segment_length(n_dec, fs_dec), DEFAULT_OVERLAP)
         return SpectrumSet(t_end, n / fs, averages, spectra)
+
+    def _order_spectra(self) -> SpectrumSet | None:
+        """Order spectra of the last spectrum_record_s, resampled on the head angle (analysis/order_map.py):
+        the mean of the map's rows of ORDER_REVS revolutions; None while f_r is unknown or the record spans
+        fewer than ORDER_REVS revolutions. Values: peak amplitude per order (the channel's unit); the Spectrum's
+        `frequencies` are orders (multiples of f_r)."""
+        from roadheader_twin.analysis.order_map import order_map
+
+        assert self._ring is not None and self._next_index is not None
+        s, fs = self.settings, self._rate
+        speed_t, speed_hz = np.asarray(self._speed_t), np.asarray(self._speed_hz)
+        if speed_t.size < 2 or not np.all(np.isfinite(speed_hz)) or np.any(speed_hz <= 0):
+            return None
+        x = self._ring.last(round(s.spectrum_record_s * fs))
+        n = x.shape[1]
+        t0 = (self._next_index - n) / fs
+        max_order = s.mesh_teeth + s.mesh_sidebands + 2.0
+        maps = [order_map(row, fs, t0, speed_t, speed_hz, revs_per_segment=ORDER_REVS, max_order=max_order)
+                for row in x]
+        if maps[0].amplitude.shape[0] == 0:
+            return None
+        spectra = tuple(
+            Spectrum(name, self._points[c], "", self._units[c], m.orders, m.amplitude.mean(axis=0), kind="order")
+            for c, (name, m) in enumerate(zip(self._channels, maps, strict=True))
+        )
+        return SpectrumSet((self._next_index - 1) / fs, n / fs, int(maps[0].amplitude.shape[0]), spectra)

@@ -31,7 +31,7 @@ from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, RotorState, Spectrum
+from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, OperatingPoint, RotorState, Spectrum
 from std_srvs.srv import Trigger
 
 from roadheader_twin import topics
@@ -45,6 +45,7 @@ from roadheader_twin.monitor.core import (
     MonitorSettingsError,
     rotation_hz_from_state,
 )
+from roadheader_twin.monitor.speed import SpeedTrack
 from roadheader_twin.monitor.wire import condition_fields, diagnostic_array_fields, spectrum_fields, status_fields
 from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES
 from roadheader_twin.ros import qos
@@ -55,6 +56,8 @@ from roadheader_twin.ros.params import declare_settings
 NAME = "monitor"
 NAMESPACE = topics.CONDITION.rsplit("/", 1)[0]  # "/roadheader": the twin's default namespace
 ACCELERATION, ROTOR_STATE, CONDITION, SPECTRUM = "acceleration", "rotor_state", "condition", "spectrum"
+OPERATING_POINT_APPLIED = "operating_point/applied"
+ORDER_SPECTRUM = "order_spectrum"  # Spectrum whose first_frequency_hz / resolution_hz are orders (of f_r)
 
 _BC, _CD = ZONE_TABLES[DEFAULT_TABLE][1:]
 # name -> (default, description with unit). All can be changed at run time.
@@ -147,6 +150,8 @@ class MonitorNode(Node):
         self.settings = declare_settings(self)
         config = self.settings.config
         self.speed_rpm = config.drive.speed_rpm
+        self.speed = SpeedTrack(config.drive.speed_rpm)  # nominal speed over sim time (operating_point/applied)
+        self.tachometer = False  # True once a RotorState arrived
         self.exit_code = 0
         self.done = False
         self.interrupted = False
@@ -155,16 +160,19 @@ class MonitorNode(Node):
         out_qos = qos.profile("block", self.settings.fast)
         self.pub_condition = self.create_publisher(ConditionIndicators, CONDITION, out_qos)
         self.pub_spectrum = self.create_publisher(Spectrum, SPECTRUM, out_qos)
+        self.pub_order_spectrum = self.create_publisher(Spectrum, ORDER_SPECTRUM, out_qos)
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, out_qos)
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
         self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
         self.create_subscription(RotorState, ROTOR_STATE, self._on_rotor_state, in_qos)
+        self.create_subscription(OperatingPoint, OPERATING_POINT_APPLIED, self._on_operating_point,
+                                 qos.keep_all_reliable())
         self.create_service(Trigger, "~/reset_alarms", self._on_reset)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.values["diagnostic_period_s"], self._publish_diagnostics, clock=self.steady)
         self.latest: dict[str, ChannelCondition] = {}
         self.last_data = time.monotonic()
-        self.counts = {CONDITION: 0, SPECTRUM: 0, topics.DIAGNOSTICS: 0}
+        self.counts = {CONDITION: 0, SPECTRUM: 0, ORDER_SPECTRUM: 0, topics.DIAGNOSTICS: 0}
         self.blocks = 0
         self.cpu_s: list[float] = []  # thread CPU time per block: feed + publish
         self.events: list[dict[str, Any]] = []
@@ -178,7 +186,13 @@ class MonitorNode(Node):
     def _on_rotor_state(self, msg: RotorState) -> None:
         block = state_block_from_msg(msg)
         if len(block):
-            self.monitor.set_rotation(rotation_hz_from_state(block, self.speed_rpm))
+            self.tachometer = True
+            self.monitor.set_rotation(rotation_hz_from_state(block, self.speed.at(block.t0)))
+
+    def _on_operating_point(self, msg: OperatingPoint) -> None:
+        if msg.accepted:
+            stamp = msg.header.stamp
+            self.speed.apply(stamp.sec + 1e-9 * stamp.nanosec, msg.speed_rpm, msg.ramp_s)
 
     def _on_acceleration(self, msg: AccelerationBlock) -> None:
         t0 = time.thread_time()
@@ -188,6 +202,8 @@ class MonitorNode(Node):
             self.monitor = ConditionMonitor(self.monitor.settings)
             return
         self.last_data = time.monotonic()
+        if not self.tachometer and self.speed.events:  # no RotorState: the applied operating point's speed
+            self.monitor.set_rotation(self.speed.at(block.t0 + len(block) / block.sample_rate) / 60.0)
         update = self.monitor.feed(block)
         self.blocks += 1
         for condition in update.conditions:
@@ -198,6 +214,10 @@ class MonitorNode(Node):
             for spectrum in update.spectra.spectra:
                 self.pub_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.spectra)))
             self.counts[SPECTRUM] += len(update.spectra.spectra)
+        if update.order_spectra is not None:
+            for spectrum in update.order_spectra.spectra:
+                self.pub_order_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.order_spectra)))
+            self.counts[ORDER_SPECTRUM] += len(update.order_spectra.spectra)
         for event in update.events:
             text = f"{event.channel}: {LEVEL_NAMES[event.old]} -> {LEVEL_NAMES[event.new]} at {event.value:.3g} mm/s"
             self.get_logger().info(f"t = {event.t_s:.3f} s: {text}")

@@ -51,3 +51,26 @@ def test_orders_stay_put_while_the_speed_ramps_from_55_to_27_rpm() -> None:
 def test_a_speed_that_is_not_positive_is_refused() -> None:
     with pytest.raises(ValueError, match="speed > 0"):
         order_map(np.zeros(4096), FS, 0.0, np.array([0.0, 1.0]), np.array([1.0, 0.0]))
+
+
+def test_the_monitor_order_spectra_hold_the_orders_through_a_ramp() -> None:
+    """ConditionMonitor told the speed at every block (as RotorState does) gives, with each spectrum, order
+    spectra whose 3rd order holds 2.0 (2 %) all through the 55 -> 27 r/min ramp."""
+    from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
+    from roadheader_twin.monitor.core import ConditionMonitor
+
+    t = np.arange(round(RAMP_S * FS)) / FS
+    x = 2.0 * np.sin(2 * np.pi * 3 * analytic_angle(t))
+    info = (SensorChannelInfo("head.ax", "head", "+X", "m/s^2", 0.01, 1e-3, 800.0),)
+    monitor = ConditionMonitor()
+    found = []
+    for k in range(0, t.size, 128):
+        t_end = (k + 127) / FS
+        monitor.set_rotation(F0 + (F1 - F0) * t_end / RAMP_S)
+        update = monitor.feed(SensorBlock(k, FS, info, x[None, k : k + 128]))
+        if update.order_spectra is not None:
+            (spectrum,) = update.order_spectra.spectra
+            assert spectrum.frequencies[1] - spectrum.frequencies[0] == 0.5  # orders, resolution 1/2
+            found.append(spectrum.values[int(np.argmin(np.abs(spectrum.frequencies - 3.0)))])
+    assert len(found) >= 10
+    np.testing.assert_allclose(found, 2.0, rtol=0.02)
