@@ -52,6 +52,7 @@ def cmd_dashboard(args: argparse.Namespace) -> int:
         http_port=args.http_port,
         topics=tuple(args.topics or ()),
         rotor_state=args.rotor_state,
+        machine_namespace=args.machine_namespace,
         backlog=args.backlog,
     )
     check_port(args.host, args.port, "ws")
@@ -68,7 +69,8 @@ def cmd_dashboard(args: argparse.Namespace) -> int:
             server = start_server(node)
         except Exception as error:  # the SDK's bind error (a port taken between the check and now)
             raise PortInUseError(f"ws port {args.port} on {args.host}: {error}") from None
-        page = PageServer(args.host, args.http_port, {"ws_port": server.port, "namespace": options.namespace})
+        page = PageServer(args.host, args.http_port, {"ws_port": server.port, "namespace": options.namespace,
+                                                      "machine_namespace": options.machine_namespace})
         page.start()
         ready = f"ws://{args.host}:{server.port} (foxglove.sdk.v1), page http://{args.host}:{page.port}/"
         print(f"roadheader-twin dashboard: serving {ready}", flush=True)
@@ -104,6 +106,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="forward only these topics (relative names in the namespace), e.g. acceleration condition /diagnostics",
     )
     p.add_argument("--rotor-state", action="store_true", help="also forward RotorState (~2.8 MB/s)")
+    p.add_argument("--machine-namespace", default="/machine",
+                   help="the machine's topics shown beside the twin's (default /machine; '': none)")
     p.add_argument(
         "--backlog", type=positive_int, default=1024, help="messages queued per client before the oldest drop"
     )

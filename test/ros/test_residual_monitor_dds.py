@@ -23,17 +23,11 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from residual_helpers import EDGES, TWIN, synthetic_baseline
 from roadheader_twin_msgs.msg import ConditionIndicators
 
 from roadheader_twin.monitor.alarms import ERROR, OK, AlarmLimits
-from roadheader_twin.monitor.baseline import (
-    Baseline,
-    BaselinePoint,
-    ChannelBaseline,
-    IndicatorLevels,
-    indicator_names,
-    write_baseline,
-)
+from roadheader_twin.monitor.baseline import indicator_names, write_baseline
 from roadheader_twin.monitor.core import ChannelCondition
 from roadheader_twin.monitor.residuals import ResidualMonitor, parse_pairs
 from roadheader_twin.monitor.wire import condition_fields
@@ -42,19 +36,7 @@ from roadheader_twin.ros.convert import to_msg
 
 pytestmark = pytest.mark.dds
 
-EDGES = (2.0, 10.0, 100.0, 1000.0)
-TWIN = {"rms": 20.0, "velocity_rms": 100.0, "band_rms_2_10": 1.0, "band_rms_10_100": 10.0, "band_rms_100_1000": 15.0}
-BANDS = {"rms": (1.0, 2.0), "velocity_rms": (10.0, 20.0), "band_rms_2_10": (0.1, 0.2),
-         "band_rms_10_100": (1.0, 2.0), "band_rms_100_1000": (1.5, 3.0)}
 N_TWIN, N_SAME, N_DOUBLE = 32, 32, 48  # blocks of 1/16 s
-
-
-def synthetic_baseline() -> Baseline:
-    levels = {name: IndicatorLevels(160, 10, TWIN[name], 0.1 * TWIN[name], ((0.5, TWIN[name]),), 1.5 * TWIN[name],
-                                    2 * TWIN[name], (None, None), (None, None), *BANDS[name])
-              for name in indicator_names(EDGES)}
-    point = BaselinePoint("fp6", (), {}, 55.0, 1.5, (1,), 10.0, {"head.ax": ChannelBaseline("m/s^2", "mm/s", levels)})
-    return Baseline(1.0, (2.0, 1000.0), EDGES, 0.95, 0.98, (point,), residual_window_s=1.0)
 
 
 def condition(k: int, scale: float, channel: str) -> ChannelCondition:
@@ -168,7 +150,8 @@ def test_residuals_equal_the_core_and_trip(session: dict[str, Any]) -> None:
 
 
 def test_diagnostics_name_the_pair_and_its_band(session: dict[str, Any]) -> None:
-    statuses = [s for m in session["got"]["/diagnostics"] for s in m.status]
+    every = [s for m in session["got"]["/diagnostics"] for s in m.status]
+    statuses = [s for s in every if s.name.startswith("residual_monitor")]  # only this node's (a shared domain)
     assert {s.name for s in statuses} == {"residual_monitor: head.ax=CH03"}
     last = statuses[-1]
     # the worst indicator relative to its band: rms, +20 against +-1 (velocity: +100 against +-10)

@@ -5,8 +5,10 @@
 (async () => {
   const cfg = await (await fetch("config.json")).json();
   const ns = cfg.namespace.replace(/\/$/, "");
+  const mns = (cfg.machine_namespace || "").replace(/\/$/, "");
   const T = { acc: ns + "/acceleration", cond: ns + "/condition", spec: ns + "/spectrum", diag: "/diagnostics",
-    status: ns + "/dashboard/status" };
+    status: ns + "/dashboard/status", order: ns + "/order_spectrum", op: ns + "/operating_point/applied",
+    resid: ns + "/residual", macc: mns + "/acceleration", mcond: mns + "/condition" };
   const twin = window.__twin = { counts: {}, latency: [], clock: [], lostSamples: 0, plots: {}, errors: [],
     connected: false };
   const ACC_SECONDS = 2, TREND_SECONDS = 120, WATERFALL_ROWS = 60;
@@ -26,7 +28,7 @@
   }
   let channels = null, accPlot = null, rmsPlot = null, velPlot = null, specPlot = null;
   const acc = { t: [], y: [] };
-  const trend = { t: [], rms: [], vel: [] };
+  const trend = { t: [], rms: [], vel: [], speed: [] };
   let lastCondT = -1, pendingCond = null;
   const waterfall = [];
   const zones = {}, levels = {};
@@ -42,7 +44,7 @@
     specPlot = makePlot($("plot-spec"), "spec", ["PSD (dB)"], { xlabel: "f (Hz)" });
     const sel = $("spec-channel");
     channels.forEach((n) => { const o = document.createElement("option"); o.value = o.textContent = n; sel.appendChild(o); });
-    sel.onchange = () => { waterfall.length = 0; };
+    sel.onchange = () => { waterfall.length = 0; orderRows.length = 0; };
   }
 
   function onAcceleration(m, arrival) {
@@ -66,13 +68,15 @@
     if (c < 0) return;
     const t = stampNs(m.header) * 1e-9;
     if (t !== lastCondT) {
-      if (pendingCond) { trend.t.push(pendingCond.t); channels.forEach((_, i) => { trend.rms[i].push(pendingCond.rms[i]); trend.vel[i].push(pendingCond.vel[i]); }); }
-      pendingCond = { t, rms: channels.map(() => null), vel: channels.map(() => null) };
+      if (pendingCond) { trend.t.push(pendingCond.t); trend.speed.push(pendingCond.speed); channels.forEach((_, i) => { trend.rms[i].push(pendingCond.rms[i]); trend.vel[i].push(pendingCond.vel[i]); }); }
+      pendingCond = { t, speed: null, rms: channels.map(() => null), vel: channels.map(() => null) };
       lastCondT = t;
-      if (trend.t.length && t < trend.t[trend.t.length - 1]) { trend.t.length = 0; trend.rms.forEach((a) => a.length = 0); trend.vel.forEach((a) => a.length = 0); }
-      while (trend.t.length && trend.t[0] < t - TREND_SECONDS) { trend.t.shift(); trend.rms.forEach((a) => a.shift()); trend.vel.forEach((a) => a.shift()); }
+      if (trend.t.length && t < trend.t[trend.t.length - 1]) { trend.t.length = 0; trend.speed.length = 0; trend.rms.forEach((a) => a.length = 0); trend.vel.forEach((a) => a.length = 0); }
+      while (trend.t.length && trend.t[0] < t - TREND_SECONDS) { trend.t.shift(); trend.speed.shift(); trend.rms.forEach((a) => a.shift()); trend.vel.forEach((a) => a.shift()); }
     }
     pendingCond.rms[c] = m.rms; pendingCond.vel[c] = m.velocity_rms;
+    if (c === 0) pendingCond.speed = 60 * m.rotation_hz;
+    push(twinVel[m.channel] || (twinVel[m.channel] = []), m.velocity_rms, 16 * TREND_SECONDS);
     zones[m.channel] = { zone: m.zone, v: m.velocity_rms, unit: m.velocity_unit, level: m.level };
   }
 
@@ -86,14 +90,19 @@
   }
 
   function drawWaterfall() {
-    const cv = $("waterfall"), ctx = cv.getContext("2d");
-    if (!waterfall.length) return;
-    const bins = waterfall[0].length, rows = waterfall.length;
+    heatmap($("waterfall"), waterfall, 60);
+    twin.plots.waterfall = waterfall.length;
+  }
+
+  function heatmap(cv, table, rangeDb) {  // rows of dB values, newest at the bottom, the top rangeDb in colour
+    const ctx = cv.getContext("2d");
+    if (!table.length) return;
+    const bins = table[0].length, rows = table.length;
     const img = ctx.createImageData(bins, WATERFALL_ROWS);
     let lo = Infinity, hi = -Infinity;
-    waterfall.forEach((r) => r.forEach((v) => { if (isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }));
-    lo = Math.max(lo, hi - 60);
-    waterfall.forEach((r, i) => {
+    table.forEach((r) => r.forEach((v) => { if (isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }));
+    lo = Math.max(lo, hi - rangeDb);
+    table.forEach((r, i) => {
       const y = WATERFALL_ROWS - rows + i;
       for (let k = 0; k < bins; k++) {
         const u = Math.min(Math.max((r[k] - lo) / (hi - lo || 1), 0), 1), p = 4 * (y * bins + k);
@@ -101,10 +110,114 @@
       }
     });
     cv.width = bins; cv.height = WATERFALL_ROWS; ctx.putImageData(img, 0, 0);
-    twin.plots.waterfall = rows;
   }
 
   const LEVEL = ["OK", "WARN", "ERROR", "STALE"];
+  // ------------------------------------------------------------------ twin and machine side by side
+  // Pairs as in `compare --map` (TWIN=MEASURED): from the residual monitor's channel names, else every machine
+  // channel that has a twin channel of the same name. The two sides run their own clocks: their last 2 s of
+  // accelerations and their last TREND_SECONDS of windows are aligned at their newest sample.
+  const pairs = [], machine = { acc: {}, rate: 0, vel: {}, channels: [] }, resid = {}, twinVel = {};
+  let pairAccPlot = null, pairVelPlot = null, opPlot = null;
+  const opEvents = [], orderRows = [];
+  let orderAxis = null;
+  function addPair(tw, me) {
+    if (pairs.some((p) => p.twin === tw)) return;
+    pairs.push({ twin: tw, machine: me });
+    const o = document.createElement("option"); o.value = tw; o.textContent = `${tw} = ${me}`; $("pair").appendChild(o);
+  }
+  function currentPair() { return pairs.find((p) => p.twin === $("pair").value) || pairs[0]; }
+  function ensurePairPlots() {
+    if (pairAccPlot) return;
+    pairAccPlot = makePlot($("plot-pair-acc"), "pairAcc", ["twin", "machine"], { xlabel: "t - newest (s)" });
+    pairVelPlot = makePlot($("plot-pair-vel"), "pairVel", ["twin velocity RMS", "machine velocity RMS", "residual"],
+      { xlabel: "t - newest (s)" });
+  }
+  function push(arr, v, max) { arr.push(v); if (arr.length > max) arr.splice(0, arr.length - max); }
+  function onMachineAcceleration(m) {
+    const n = m.samples_per_channel;
+    if (!n) return;
+    machine.rate = m.sample_rate;
+    m.channels.forEach((ch, c) => {
+      const a = machine.acc[ch.name] || (machine.acc[ch.name] = []);
+      for (let k = 0; k < n; k += 2) a.push(m.data[c * n + k]);
+      const keep = a.length - Math.round(ACC_SECONDS * m.sample_rate / 2);
+      if (keep > 0) a.splice(0, keep);
+      if (channels && channels.includes(ch.name)) addPair(ch.name, ch.name);
+    });
+  }
+  function onMachineCondition(m) { push(machine.vel[m.channel] || (machine.vel[m.channel] = []), m.velocity_rms, 16 * TREND_SECONDS); }
+  function onResidual(m) {
+    const [tw, me] = m.channel.split("=");
+    if (tw && me) addPair(tw, me);
+    const r = resid[tw] || (resid[tw] = { v: [], level: 0 });
+    push(r.v, m.velocity_rms, 16 * TREND_SECONDS); r.level = m.level;
+  }
+  function alignedTail(arrays, step) {  // the common tail of every array, x = seconds before the newest value
+    const n = Math.min(...arrays.map((a) => a.length));
+    const x = []; for (let k = 0; k < n; k++) x.push((k - n + 1) * step);
+    return [x, ...arrays.map((a) => a.slice(a.length - n))];
+  }
+  function drawPair() {
+    const p = currentPair();
+    if (!p || !channels) return;
+    ensurePairPlots();
+    const c = channels.indexOf(p.twin), ma = machine.acc[p.machine];
+    if (c >= 0 && ma && ma.length) {
+      const data = alignedTail([acc.y[c], ma], 2 / (machine.rate || 2048));
+      pairAccPlot.setData(data); twin.plots.pairAcc = data[0].length;
+    }
+    const tv = twinVel[p.twin] || [], mv = machine.vel[p.machine] || [];
+    if (tv.length && mv.length) {
+      const rv = resid[p.twin] ? resid[p.twin].v : [];
+      const data = alignedTail([tv, mv], 1 / 16);
+      const n = data[0].length, r = rv.slice(Math.max(rv.length - n, 0));
+      data.push([...Array(n - r.length).fill(null), ...r]);
+      pairVelPlot.setData(data); twin.plots.pairVel = n;
+    }
+    const level = resid[p.twin] ? resid[p.twin].level : null;
+    const badge = $("pair-level");
+    badge.className = "badge" + (level === null ? "" : " lvl-" + level);
+    badge.dataset.level = level === null ? "" : level;
+    badge.textContent = level === null ? "no residual (residual_monitor)" : "residual " + LEVEL[level];
+  }
+
+  // ------------------------------------------------------------------ operating point over time
+  function onOperatingPoint(m) {
+    if (!m.accepted) return;
+    const t = stampNs(m.header) * 1e-9;
+    while (opEvents.length && opEvents[opEvents.length - 1].t >= t) opEvents.pop();  // a replay restarted
+    opEvents.push({ t, start: speedAt(t), speed: m.speed_rpm, ramp: m.ramp_s, rock: m.rock_f });
+  }
+  function speedAt(t) {
+    let e = null;
+    for (const ev of opEvents) if (ev.t <= t) e = ev;
+    if (!e) return opEvents.length ? opEvents[0].start : null;
+    return e.ramp > 0 && t < e.t + e.ramp ? e.start + (e.speed - e.start) * (t - e.t) / e.ramp : e.speed;
+  }
+  function rockAt(t) { let r = null; for (const ev of opEvents) if (ev.t <= t) r = ev.rock; return r; }
+  function drawOperatingPoint() {
+    if (!trend.t.length) return;
+    if (!opPlot) opPlot = makePlot($("plot-op"), "op", ["set point (r/min)", "measured (r/min)", "rock f (-)"]);
+    const set = trend.t.map(speedAt), rock = trend.t.map(rockAt);
+    opPlot.setData([trend.t, set, trend.speed, rock]);
+    twin.plots.op = trend.t.length; twin.plots.opEvents = opEvents.length;
+  }
+
+  // ------------------------------------------------------------------ order map
+  function onOrderSpectrum(m) {
+    if (m.channel !== $("spec-channel").value) return;
+    orderAxis = { first: m.first_frequency_hz, step: m.resolution_hz, n: m.psd.length };
+    const row = []; for (let k = 0; k < m.psd.length; k++) row.push(20 * Math.log10(Math.max(m.psd[k], 1e-12)));
+    orderRows.push(row); if (orderRows.length > WATERFALL_ROWS) orderRows.shift();
+    const top = row.indexOf(Math.max(...row.slice(1)));  // the strongest order (DC left out), for scripts and tests
+    twin.orderPeaks = (twin.orderPeaks || []).concat([orderAxis.first + top * orderAxis.step]).slice(-WATERFALL_ROWS);
+    heatmap($("ordermap"), orderRows, 50);
+    twin.plots.orderMap = orderRows.length;
+    $("order-axis").textContent = `orders ${orderAxis.first} to ${(orderAxis.first + (orderAxis.n - 1) * orderAxis.step).toFixed(1)} ` +
+      `(step ${orderAxis.step}) left to right; newest row at the bottom; a head order is a vertical line at any speed`;
+  }
+
   function onDiagnostics(m) {
     for (const s of m.status) {
       const level = typeof s.level === "number" ? s.level : Number(s.level);
@@ -137,6 +250,8 @@
       z.appendChild(b);
     }
     $("lost-page").textContent = twin.lostSamples;
+    drawPair();
+    drawOperatingPoint();
   }
   setInterval(redraw, 250);
 
@@ -145,7 +260,9 @@
   ws.binaryType = "arraybuffer";
   const decoders = {}, topicOf = {};
   let nextSub = 1;
-  const handlers = { [T.acc]: onAcceleration, [T.cond]: onCondition, [T.spec]: onSpectrum, [T.diag]: onDiagnostics };
+  const handlers = { [T.acc]: onAcceleration, [T.cond]: onCondition, [T.spec]: onSpectrum, [T.diag]: onDiagnostics,
+    [T.order]: onOrderSpectrum, [T.op]: onOperatingPoint, [T.resid]: onResidual };
+  if (mns) Object.assign(handlers, { [T.macc]: onMachineAcceleration, [T.mcond]: onMachineCondition });
   ws.onopen = () => { twin.connected = true; $("conn").textContent = "connected"; };
   ws.onclose = () => { twin.connected = false; $("conn").textContent = "disconnected"; };
   ws.onmessage = (ev) => {
