@@ -79,3 +79,11 @@ def canonical(topic: str, namespace: str) -> str:
     if topic == CLOCK or namespace.rstrip("/") == NAMESPACE or not topic.startswith(prefix):
         return topic
     return f"{NAMESPACE}/{topic[len(prefix) :]}"
+
+# Twin and machine side by side (docs/sync.md): the monitor's order spectra, the residual monitor's output, the
+# applied operating points, and the machine's namespace (its accelerations, telemetry and its own monitor).
+ORDER_SPECTRUM = "/roadheader/order_spectrum"  # roadheader_twin_msgs/msg/Spectrum; frequency fields in orders of f_r
+RESIDUAL = "/roadheader/residual"  # roadheader_twin_msgs/msg/ConditionIndicators: machine - twin per channel pair
+OPERATING_POINT_APPLIED = "/roadheader/operating_point/applied"  # roadheader_twin_msgs/msg/OperatingPoint events
+OPERATING_POINT_TYPE = f"{MSG_PACKAGE}/msg/OperatingPoint"
+MACHINE_NAMESPACE = "/machine"

@@ -56,8 +56,8 @@ from roadheader_twin.ros.params import declare_settings
 NAME = "monitor"
 NAMESPACE = topics.CONDITION.rsplit("/", 1)[0]  # "/roadheader": the twin's default namespace
 ACCELERATION, ROTOR_STATE, CONDITION, SPECTRUM = "acceleration", "rotor_state", "condition", "spectrum"
-OPERATING_POINT_APPLIED = "operating_point/applied"
-ORDER_SPECTRUM = "order_spectrum"  # Spectrum whose first_frequency_hz / resolution_hz are orders (of f_r)
+OPERATING_POINT_APPLIED = topics.OPERATING_POINT_APPLIED.removeprefix(NAMESPACE + "/")  # relative names
+ORDER_SPECTRUM = topics.ORDER_SPECTRUM.removeprefix(NAMESPACE + "/")  # Spectrum with orders (of f_r) as frequencies
 
 _BC, _CD = ZONE_TABLES[DEFAULT_TABLE][1:]
 # name -> (default, description with unit). All can be changed at run time.

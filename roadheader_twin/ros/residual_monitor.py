@@ -44,12 +44,12 @@ from roadheader_twin.ros.convert import to_msg
 
 NAME = "residual_monitor"
 NAMESPACE = topics.CONDITION.rsplit("/", 1)[0]  # "/roadheader"
-RESIDUAL = "residual"
+RESIDUAL = topics.RESIDUAL.removeprefix(NAMESPACE + "/")
 PARAMS: dict[str, tuple[Any, str]] = {
     "baseline": ("", "path of the baseline YAML (roadheader-twin baseline); required"),
     "pairs": ("", "TWIN=MEASURED pairs, comma-separated (compare --map); '' = every baseline channel with itself"),
     "twin_condition": (topics.CONDITION, "topic of the twin's ConditionIndicators"),
-    "machine_condition": ("/machine/condition", "topic of the machine's ConditionIndicators"),
+    "machine_condition": (topics.MACHINE_NAMESPACE + "/condition", "topic of the machine's ConditionIndicators"),
     "deadband": (0.1, "fraction of a band the residual must fall below it to leave a level"),
     "min_duration_s": (0.5, "s of sim time a new level must hold before it is taken"),
     "stale_after_s": (2.0, "wall s without machine data before the statuses turn STALE"),

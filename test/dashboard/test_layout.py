@@ -42,6 +42,8 @@ def check(path: str) -> None:
     match = PATH.match(path)
     assert match, f"unparsable path {path}"
     topic = match["topic"]
+    if topic.startswith(topics.MACHINE_NAMESPACE + "/"):  # the machine's monitor: the same node, its namespace
+        topic = topics.NAMESPACE + topic.removeprefix(topics.MACHINE_NAMESPACE)
     known = twin_topic(topic)
     assert known is not None, f"{path}: {topic} is not a twin topic"
     msgtype = known[0]

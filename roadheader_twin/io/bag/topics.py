@@ -46,6 +46,9 @@ TWIN_TOPICS: dict[str, tuple[str, Qos]] = {
     topics.SPECTRUM: (topics.SPECTRUM_TYPE, RELIABLE_QOS),
     topics.DIAGNOSTICS: (topics.DIAGNOSTICS_TYPE, RELIABLE_QOS),
     topics.FAULT_EVENTS: (topics.FAULT_EVENTS_TYPE, RELIABLE_QOS),  # the rotor simulator's live faults
+    topics.ORDER_SPECTRUM: (topics.SPECTRUM_TYPE, RELIABLE_QOS),  # the monitor's order spectra (docs/sync.md)
+    topics.RESIDUAL: (topics.CONDITION_TYPE, RELIABLE_QOS),  # residual_monitor: machine - twin per pair
+    topics.OPERATING_POINT_APPLIED: (topics.OPERATING_POINT_TYPE, RELIABLE_QOS),  # operating points applied
 }
 
 
