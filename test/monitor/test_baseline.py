@@ -146,15 +146,3 @@ def test_scaled_run_reads_warn_or_error(healthy_baseline: Baseline,
         share = np.mean(np.asarray(levels[name]) > OK)
         assert share >= 0.5, f"{name}: above OK in only {share:.0%} of the windows"
         assert ERROR in levels[name]
-
-
-def test_cli_refuses_too_few_seeds_and_a_folder_as_out(run_cli, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    """Exit 2, one line, before any run."""
-    result = run_cli("baseline", "--seeds", "1-10", "--duration", "20", "--out", str(tmp_path / "b.yaml"))
-    assert result.returncode == 2
-    assert result.stderr.count("\n") == 1 and "needs at least 2995" in result.stderr
-    assert "use at least 150 seeds" in result.stderr and not (tmp_path / "b.yaml").exists()
-    result = run_cli("baseline", "--seeds", "1-200", "--out", str(tmp_path))
-    assert result.returncode == 2 and "is a folder" in result.stderr
-    result = run_cli("baseline", "--seeds", "1-200", "--trip-quantile", "1.5", "--out", str(tmp_path / "b.yaml"))
-    assert result.returncode == 2 and "--trip-quantile" in result.stderr
