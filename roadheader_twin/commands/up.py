@@ -40,6 +40,18 @@ def baseline_param(path: str, dashboard: bool) -> str:
     return f"baseline={json.dumps(str(Path(path).resolve()))}"  # a YAML string, whatever the path holds
 
 
+def check_machine_pairs(pairs: list[str], baseline: str | None) -> None:
+    """`up --machine-pairs`: needs --baseline, and every TWIN of TWIN=MEASURED in it (exit 2 otherwise)."""
+    from roadheader_twin.errors import ArgumentError
+    from roadheader_twin.monitor.baseline import load_baseline
+    from roadheader_twin.monitor.residuals import ResidualMonitor, parse_pairs
+
+    if baseline is None:
+        raise ArgumentError("--machine-pairs: needs --baseline (the residuals are judged against its scatter)")
+    loaded = load_baseline(baseline)
+    ResidualMonitor(parse_pairs(pairs or [f"{c}={c}" for c in loaded.points[0].channels]), loaded)
+
+
 def cmd_up(args: argparse.Namespace) -> int:
     """Start the nodes, supervise them until the run ends (or Ctrl-C), print the run report."""
     from roadheader_twin.ros.bringup import BringupOptions, run_bringup
@@ -52,6 +64,8 @@ def cmd_up(args: argparse.Namespace) -> int:
     monitor_params = list(args.monitor_params)
     if args.baseline is not None:
         monitor_params.append(baseline_param(args.baseline, args.dashboard))
+    if args.machine_pairs is not None:
+        check_machine_pairs(args.machine_pairs, args.baseline)
 
     options = BringupOptions(
         condition=args.condition,
@@ -68,6 +82,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=monitor_params,
+        machine_pairs=args.machine_pairs,
     )
     return run_bringup(options).exit_code
 
@@ -128,5 +143,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--baseline", metavar="FILE",
         help="with --dashboard: the monitor's alert/trip levels from a baseline (roadheader-twin baseline; "
         "docs/sync.md)",
+    )
+    up.add_argument(
+        "--machine-pairs", nargs="*", metavar="TWIN=MEASURED",
+        help="with --dashboard --baseline: also monitor the machine's namespace (/machine) and publish the "
+        "residuals machine - twin of these pairs (none given: every channel with its namesake; docs/sync.md)",
     )
     up.set_defaults(handler=cmd_up)

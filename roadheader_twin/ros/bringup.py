@@ -46,6 +46,7 @@ from typing import Any
 
 import yaml
 
+from roadheader_twin import topics
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
@@ -54,7 +55,8 @@ PRODUCERS = STAGES  # start order: downstream first
 RUN_MODULE = "roadheader_twin.ros.run"  # quiet on a signal while the node still imports
 SIMULATED = ("rotor_simulator", "virtual_accelerometer")  # stages whose sim time is that of computed states
 MONITOR = "monitor"
-MONITORING = (MONITOR, "dashboard")  # with --dashboard: started before the stages, stopped after them
+MACHINE_MONITOR, RESIDUAL_MONITOR = "machine_monitor", "residual_monitor"  # with --machine-pairs (docs/sync.md)
+MONITORING = (MONITOR, MACHINE_MONITOR, RESIDUAL_MONITOR, "dashboard")  # started before the stages, stopped after
 DASHBOARD_READY = "dashboard_ready.json"
 READY_FILE = ".recorder_ready"  # written by the recorder node into its out_dir
 RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"  # marks every process of one bring-up (tests look for it in /proc)
@@ -85,6 +87,7 @@ class BringupOptions:
     dashboard: bool = False  # also run the monitor node and `roadheader-twin dashboard` (docs/monitoring.md)
     dashboard_ports: tuple[int, int] = (8765, 8080)  # WebSocket, page
     monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
+    machine_pairs: list[str] | None = None  # up --machine-pairs: the machine's monitor and the residuals too
 
 
 @dataclass
@@ -256,9 +259,11 @@ class Supervisor:
         self.nodes: dict[str, NodeProcess] = {}
         self.params = log_dir / "params.yaml"
 
-    def start(self, name: str, extra_args: list[str], command: list[str] | None = None) -> NodeProcess:
+    def start(
+        self, name: str, extra_args: list[str], command: list[str] | None = None, node: str | None = None
+    ) -> NodeProcess:
         """Start one node in its own session, output to <log_dir>/<name>.log; `command`: a plain command
-        (no ROS arguments) to run instead, such as the dashboard."""
+        (no ROS arguments) to run instead, such as the dashboard; `node`: the node to run under `name`."""
         log = self.log_dir / f"{name}.log"
         if command is not None:
             params: list[str] = []
@@ -271,7 +276,7 @@ class Supervisor:
         if command is not None:
             args = [sys.executable, *command, *extra_args]
         else:
-            args = [sys.executable, "-m", RUN_MODULE, entry(name).name, "--ros-args", *params, *extra_args]
+            args = [sys.executable, "-m", RUN_MODULE, entry(node or name).name, "--ros-args", *params, *extra_args]
         with log.open("wb") as out:
             proc = subprocess.Popen(
                 args,
@@ -282,13 +287,13 @@ class Supervisor:
                 start_new_session=True,
                 preexec_fn=_pdeathsig,  # noqa: PLW1509 - no threads in this process
             )
-        node = NodeProcess(name, proc, log, self.log_dir / f"{name}.json")
-        self.nodes[name] = node
+        started = NodeProcess(name, proc, log, self.log_dir / f"{name}.json")
+        self.nodes[name] = started
         self.started_at[name] = time.monotonic()
         (self.log_dir / "processes.json").write_text(
             json.dumps({n.name: n.proc.pid for n in self.nodes.values()}, indent=1)
         )
-        return node
+        return started
 
     def failed(self) -> list[NodeProcess]:
         """Nodes that exited with a code other than 0."""
@@ -496,6 +501,12 @@ def _start_monitoring(sup: Supervisor, options: BringupOptions) -> None:
     neither can stand in for a missing stage (ros/handshake.py)."""
     deadline = time.monotonic() + options.ready_timeout
     sup.start(MONITOR, [])
+    if options.machine_pairs is not None:  # the same monitor on the machine's namespace, and the residuals
+        sup.start(MACHINE_MONITOR, ["-r", f"__ns:={topics.MACHINE_NAMESPACE}", "-r", f"__node:={MACHINE_MONITOR}"],
+                  node=MONITOR)
+        baseline = str(parse_monitor_params(options.monitor_params).get("baseline") or "")
+        pairs = ["-p", f"pairs:={','.join(options.machine_pairs)}"] if options.machine_pairs else []
+        sup.start(RESIDUAL_MONITOR, ["-p", f"baseline:={baseline}", *pairs])
     ready = sup.log_dir / DASHBOARD_READY
     ws_port, http_port = options.dashboard_ports
     dashboard = sup.start(
