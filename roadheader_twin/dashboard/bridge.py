@@ -151,9 +151,13 @@ class DashboardNode(Node):
     # -------------------------------------------------------------------------------------------- topics
 
     def discover(self) -> None:
-        """Advertise and subscribe every wanted topic the graph shows (once per topic)."""
+        """Advertise and subscribe every wanted topic the graph shows with a publisher (once per topic; a topic
+        only subscribed to, such as the monitor's operating_point/applied without a twin that announces it,
+        would be a channel that never carries data)."""
         for topic, types in self.get_topic_names_and_types():
             if topic in self.channels or topic == CLOCK or not self.options.wants(topic) or not types:
+                continue
+            if self.count_publishers(topic) == 0:
                 continue
             msgtype = types[0]
             if not known_type(msgtype) or topic.endswith("/" + STATUS):

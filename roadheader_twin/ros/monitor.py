@@ -160,7 +160,8 @@ class MonitorNode(Node):
         out_qos = qos.profile("block", self.settings.fast)
         self.pub_condition = self.create_publisher(ConditionIndicators, CONDITION, out_qos)
         self.pub_spectrum = self.create_publisher(Spectrum, SPECTRUM, out_qos)
-        self.pub_order_spectrum = self.create_publisher(Spectrum, ORDER_SPECTRUM, out_qos)
+        self.pub_order_spectrum: Any = None  # created with the first order spectra: no empty channel before
+        self.out_qos = out_qos
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, out_qos)
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
         self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
@@ -215,6 +216,8 @@ class MonitorNode(Node):
                 self.pub_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.spectra)))
             self.counts[SPECTRUM] += len(update.spectra.spectra)
         if update.order_spectra is not None:
+            if self.pub_order_spectrum is None:
+                self.pub_order_spectrum = self.create_publisher(Spectrum, ORDER_SPECTRUM, self.out_qos)
             for spectrum in update.order_spectra.spectra:
                 self.pub_order_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.order_spectra)))
             self.counts[ORDER_SPECTRUM] += len(update.order_spectra.spectra)
