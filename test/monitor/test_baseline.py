@@ -51,6 +51,7 @@ def test_order_statistic_interval_covers_the_quantile_95_percent_of_the_time() -
     assert order_statistic_ci(rng.random(10), 0.999)[1] is None  # beyond the sample: no upper bound
 
 
+@pytest.mark.slow
 def test_baseline_holds_every_channel_with_ordered_levels(healthy_baseline: Baseline) -> None:
     """One point at 55 r/min; per channel and indicator alert <= trip, within the pooled range, and the
     independent window count is seeds x floor(duration / window)."""
@@ -70,6 +71,7 @@ def test_baseline_holds_every_channel_with_ordered_levels(healthy_baseline: Base
     assert head.mean > 7.1  # the ISO C/D boundary: the twin is in zone D, which is why a baseline is needed
 
 
+@pytest.mark.slow
 def test_file_round_trip_and_bad_files(healthy_baseline: Baseline, tmp_path: Path) -> None:
     """write -> load gives the same baseline; a wrong kind, a wrong value type and a missing file are one
     BaselineError naming the file and the key."""
@@ -91,6 +93,7 @@ def test_file_round_trip_and_bad_files(healthy_baseline: Baseline, tmp_path: Pat
         load_baseline(tmp_path / "missing.yaml")
 
 
+@pytest.mark.slow
 def test_a_monitor_with_other_windows_refuses_the_baseline(healthy_baseline: Baseline) -> None:
     with pytest.raises(MonitorSettingsError, match="window_s 1"):
         ConditionMonitor(MonitorSettings(window_s=2.0, baseline=healthy_baseline))
@@ -110,6 +113,7 @@ def levels_over_run(blocks: list[SensorBlock], baseline: Baseline, scale: float 
     return levels
 
 
+@pytest.mark.slow
 def test_healthy_held_out_seeds_read_ok(healthy_baseline: Baseline,
                                         held_out_blocks: dict[int, list[SensorBlock]]) -> None:
     """Over both held-out seeds, every channel is OK at least 1 - alert quantile of the time, less 3 binomial
@@ -128,6 +132,7 @@ def test_healthy_held_out_seeds_read_ok(healthy_baseline: Baseline,
     assert set(TRANSLATIONAL) <= set(per_channel)
 
 
+@pytest.mark.slow
 def test_without_a_baseline_the_healthy_twin_is_in_error(held_out_blocks: dict[int, list[SensorBlock]]) -> None:
     """The ISO convention alone: every translational channel of the healthy twin ends in ERROR."""
     monitor = ConditionMonitor()
@@ -138,6 +143,7 @@ def test_without_a_baseline_the_healthy_twin_is_in_error(held_out_blocks: dict[i
     assert all(levels[name] == ERROR for name in TRANSLATIONAL)
 
 
+@pytest.mark.slow
 def test_scaled_run_reads_warn_or_error(healthy_baseline: Baseline,
                                         held_out_blocks: dict[int, list[SensorBlock]]) -> None:
     """The held-out run x 2 (every window's velocity RMS doubled): each channel above OK most of the time."""

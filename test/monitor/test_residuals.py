@@ -19,6 +19,8 @@ from roadheader_twin.monitor.baseline import Baseline, BaselineError
 from roadheader_twin.monitor.core import ConditionMonitor
 from roadheader_twin.monitor.residuals import PairResidual, ResidualMonitor, parse_pairs
 
+pytestmark = pytest.mark.slow  # the session's healthy runs: ~1 min of CPU (test/monitor/conftest.py)
+
 PAIRS = ("head.ax=head.ax", "head.ay=head.ay", "spindle2.ax=spindle2.ax", "spindle1.ay=spindle1.ay")
 
 
