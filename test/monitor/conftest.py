@@ -8,14 +8,10 @@ part of it. Computed once per session, in this process (the sweep engine's in_pr
 from __future__ import annotations
 
 import pytest
+from healthy_runs import ALERT_Q, BASELINE_SEEDS, DURATION_S, HELD_OUT, TRIP_Q
 
 from roadheader_twin.blocks import SensorBlock
 from roadheader_twin.monitor.baseline import Baseline
-
-DURATION_S = 20.0
-BASELINE_SEEDS = tuple(range(1, 9))
-HELD_OUT = (101, 102)
-ALERT_Q, TRIP_Q = 0.95, 0.98
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ALERT_Q, BASELINE_SEEDS, DURATION_S, HELD_OUT, TRIP_Q
+from healthy_runs import ALERT_Q, BASELINE_SEEDS, DURATION_S, HELD_OUT, TRIP_Q
 
 from roadheader_twin.blocks import SensorBlock
 from roadheader_twin.monitor.alarms import ERROR, OK, WARN

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ALERT_Q, DURATION_S, HELD_OUT, TRIP_Q
+from healthy_runs import ALERT_Q, DURATION_S, HELD_OUT, TRIP_Q
 
 from roadheader_twin.blocks import SensorBlock
 from roadheader_twin.monitor.alarms import ERROR, OK, WARN
