@@ -99,6 +99,10 @@ SPECS: tuple[TopicSpec, ...] = (
     TopicSpec("spectrum", f"{MSG_PACKAGE}/msg/Spectrum", "block", "monitor", "one per channel per s of sim time"),
     TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "block", "monitor",
               "1 Hz wall + each level change"),
+    TopicSpec("order_spectrum", f"{MSG_PACKAGE}/msg/Spectrum", "block", "monitor",
+              "one per channel per s of sim time: amplitude over orders of f_r (frequency fields in orders)"),
+    TopicSpec("residual", f"{MSG_PACKAGE}/msg/ConditionIndicators", "block", "residual_monitor",
+              "one per channel pair and machine window: machine - twin (docs/sync.md)"),
     TopicSpec("operating_point", f"{MSG_PACKAGE}/msg/OperatingPoint", "event", "a user or the telemetry follower",
               "requests: a new operating point, applied at the next block boundary"),
     TopicSpec("operating_point/applied", f"{MSG_PACKAGE}/msg/OperatingPoint", "event", "load_generator",
@@ -157,6 +161,8 @@ DIAGNOSTICS = _canonical("/diagnostics")
 FAULT_EVENTS = _canonical("fault_events")
 OPERATING_POINT = _canonical("operating_point")
 OPERATING_POINT_APPLIED = _canonical("operating_point/applied")
+ORDER_SPECTRUM = _canonical("order_spectrum")
+RESIDUAL = _canonical("residual")
 ESTIMATED_LOAD = _canonical("estimated_load")
 ESTIMATED_LOAD_WRENCH = _canonical("estimated_load/wrench")
 ESTIMATED_BEARING_LOAD = _canonical("estimated_bearing_load")

@@ -11,4 +11,5 @@ COMMAND_MODULES = (
     "roadheader_twin.commands.sweep",
     "roadheader_twin.commands.calibrate",
     "roadheader_twin.commands.telemetry",
+    "roadheader_twin.commands.baseline",
 )

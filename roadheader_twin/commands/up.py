@@ -37,6 +37,31 @@ def duration_or_unbounded(text: str) -> float:
     return positive_float(text)
 
 
+def baseline_param(path: str, dashboard: bool) -> str:
+    """`up --baseline FILE` as the monitor's `baseline` parameter (the file read now: a bad one is exit 2)."""
+    import json
+
+    from roadheader_twin.errors import ArgumentError
+    from roadheader_twin.monitor.baseline import load_baseline
+
+    if not dashboard:
+        raise ArgumentError("--baseline: only with --dashboard (the monitor it configures runs with it)")
+    load_baseline(path)
+    return f"baseline={json.dumps(str(Path(path).resolve()))}"  # a YAML string, whatever the path holds
+
+
+def check_machine_pairs(pairs: list[str], baseline: str | None) -> None:
+    """`up --machine-pairs`: needs --baseline, and every TWIN of TWIN=MEASURED in it (exit 2 otherwise)."""
+    from roadheader_twin.errors import ArgumentError
+    from roadheader_twin.monitor.baseline import load_baseline
+    from roadheader_twin.monitor.residuals import ResidualMonitor, parse_pairs
+
+    if baseline is None:
+        raise ArgumentError("--machine-pairs: needs --baseline (the residuals are judged against its scatter)")
+    loaded = load_baseline(baseline)
+    ResidualMonitor(parse_pairs(pairs or [f"{c}={c}" for c in loaded.points[0].channels]), loaded)
+
+
 def cmd_up(args: argparse.Namespace) -> int:
     """Start the nodes, supervise them until the run ends (or Ctrl-C), print the run report."""
     from roadheader_twin.ros.bringup import BringupOptions, run_bringup
@@ -46,6 +71,11 @@ def cmd_up(args: argparse.Namespace) -> int:
 
         check_port("127.0.0.1", args.dashboard_port, "ws")
         check_port("127.0.0.1", args.http_port, "http")
+    monitor_params = list(args.monitor_params)
+    if args.baseline is not None:
+        monitor_params.append(baseline_param(args.baseline, args.dashboard))
+    if args.machine_pairs is not None:
+        check_machine_pairs(args.machine_pairs, args.baseline)
 
     if math.isfinite(args.duration):  # a finite run's pick loads are drawn at once by the load generator
         from roadheader_twin.checks import check_memory
@@ -73,12 +103,13 @@ def cmd_up(args: argparse.Namespace) -> int:
         silence_timeout=args.silence_timeout,
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
-        monitor_params=list(args.monitor_params),
+        monitor_params=monitor_params,
         namespace=args.namespace,
         follow=args.follow,
         machine_emulator=args.machine_emulator,
         machine_seed=args.machine_seed,
         machine_overrides=list(args.machine_overrides),
+        machine_pairs=args.machine_pairs,
     )
     return run_bringup(options).exit_code
 
@@ -154,5 +185,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     up.add_argument(
         "--machine-set", dest="machine_overrides", action="append", default=[], metavar="KEY=VALUE",
         help="with --machine-emulator: a configuration override of the machine (repeatable)",
+    )
+    up.add_argument(
+        "--baseline", metavar="FILE",
+        help="with --dashboard: the monitor's alert/trip levels from a baseline (roadheader-twin baseline; "
+        "docs/sync.md)",
+    )
+    up.add_argument(
+        "--machine-pairs", nargs="*", metavar="TWIN=MEASURED",
+        help="with --dashboard --baseline: also monitor the machine's namespace (/machine) and publish the "
+        "residuals machine - twin of these pairs (none given: every channel with its namesake; docs/sync.md)",
     )
     up.set_defaults(handler=cmd_up)

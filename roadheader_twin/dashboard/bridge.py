@@ -70,6 +70,7 @@ class DashboardOptions:
     http_port: int = 8080
     topics: tuple[str, ...] = ()  # explicit topics (relative names resolve in the namespace); () = all twin topics
     rotor_state: bool = False
+    machine_namespace: str = "/machine"  # the machine's topics (telemetry, accelerations, its monitor), side by side
     backlog: int = 1024
     discovery_period_s: float = 0.5
 
@@ -81,9 +82,12 @@ class DashboardOptions:
         """True for a topic to forward (besides /clock, which is the server time)."""
         if self.topics:
             return topic in {self.resolve(t) for t in self.topics}
-        if topic == self.resolve(topics.ROTOR_STATE.rsplit("/", 1)[1]):
+        rotor_state = topics.ROTOR_STATE.rsplit("/", 1)[1]
+        machine = self.machine_namespace.rstrip("/") + "/"
+        if topic in (self.resolve(rotor_state), machine + rotor_state):
             return self.rotor_state
-        return topic.startswith(self.namespace.rstrip("/") + "/") or topic == topics.DIAGNOSTICS
+        return (topic.startswith(self.namespace.rstrip("/") + "/") or topic == topics.DIAGNOSTICS
+                or (bool(self.machine_namespace) and topic.startswith(machine)))
 
 
 def best_effort(depth: int = 10) -> QoSProfile:
@@ -147,9 +151,13 @@ class DashboardNode(Node):
     # -------------------------------------------------------------------------------------------- topics
 
     def discover(self) -> None:
-        """Advertise and subscribe every wanted topic the graph shows (once per topic)."""
+        """Advertise and subscribe every wanted topic the graph shows with a publisher (once per topic; a topic
+        only subscribed to, such as the monitor's operating_point/applied without a twin that announces it,
+        would be a channel that never carries data)."""
         for topic, types in self.get_topic_names_and_types():
             if topic in self.channels or topic == CLOCK or not self.options.wants(topic) or not types:
+                continue
+            if self.count_publishers(topic) == 0:
                 continue
             msgtype = types[0]
             if not known_type(msgtype) or topic.endswith("/" + STATUS):

@@ -34,12 +34,13 @@ from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, RotorState, Spectrum
+from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, OperatingPoint, RotorState, Spectrum
 from std_srvs.srv import Trigger
 
 from roadheader_twin import topics
 from roadheader_twin.io.wire.messages import sensor_block_from_msg, state_block_from_msg
 from roadheader_twin.monitor.alarms import LEVEL_NAMES, AlarmLimits
+from roadheader_twin.monitor.baseline import load_baseline
 from roadheader_twin.monitor.core import (
     ChannelCondition,
     ConditionMonitor,
@@ -48,6 +49,7 @@ from roadheader_twin.monitor.core import (
     check_node_timing,
     rotation_hz_from_state,
 )
+from roadheader_twin.monitor.speed import SpeedTrack
 from roadheader_twin.monitor.wire import condition_fields, diagnostic_array_fields, spectrum_fields, status_fields
 from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES
 from roadheader_twin.ros import qos
@@ -57,8 +59,9 @@ from roadheader_twin.ros.params import declare_settings, pin_type, static_type
 
 NAME = "monitor"
 NAMESPACE = topics.NAMESPACE  # the twin's default namespace
-ACCELERATION, ROTOR_STATE, CONDITION, SPECTRUM = (
-    topics.relative(t) for t in (topics.ACCELERATION, topics.ROTOR_STATE, topics.CONDITION, topics.SPECTRUM))
+ACCELERATION, ROTOR_STATE, CONDITION, SPECTRUM, OPERATING_POINT_APPLIED, ORDER_SPECTRUM = (
+    topics.relative(t) for t in (topics.ACCELERATION, topics.ROTOR_STATE, topics.CONDITION, topics.SPECTRUM,
+                                 topics.OPERATING_POINT_APPLIED, topics.ORDER_SPECTRUM))
 
 _BC, _CD = ZONE_TABLES[DEFAULT_TABLE][1:]
 # name -> (default, description with unit). All can be changed at run time.
@@ -77,6 +80,8 @@ MONITOR_PARAMS: dict[str, tuple[Any, str]] = {
     "deadband": (0.1, "fraction of a threshold the value must fall below it to leave a level"),
     "min_duration_s": (0.5, "s of sim time a new level must hold before it is taken"),
     "latching": (False, "levels stay until reset_alarms"),
+    "baseline": ("", "path of a baseline YAML (roadheader-twin baseline): per-channel alert/trip from the healthy "
+                 "twin at the nearest operating point; '' = alert_mm_s/trip_mm_s (docs/sync.md)"),
     "stale_after_s": (2.0, "wall s without data before the statuses turn STALE"),
     "diagnostic_period_s": (1.0, "wall s between two DiagnosticArray messages"),
     "reliable_input": (False, "subscribe reliable (lock-step tests); default best effort (never stalls the twin)"),
@@ -142,6 +147,7 @@ def settings_from(values: dict[str, Any], mesh_teeth: int) -> MonitorSettings:
         limits=AlarmLimits(
             values["alert_mm_s"], values["trip_mm_s"], values["deadband"], values["min_duration_s"], values["latching"]
         ),
+        baseline=load_baseline(values["baseline"]) if values.get("baseline") else None,
     )
     settings.check()
     check_node_timing(values["stale_after_s"], values["diagnostic_period_s"])
@@ -164,6 +170,8 @@ class MonitorNode(Node):
         self.settings = declare_settings(self)
         config = self.settings.config
         self.speed_rpm = config.drive.speed_rpm
+        self.speed = SpeedTrack(config.drive.speed_rpm)  # nominal speed over sim time (operating_point/applied)
+        self.tachometer = False  # True once a RotorState arrived
         self.exit_code = 0
         self.done = False
         self.interrupted = False
@@ -175,17 +183,21 @@ class MonitorNode(Node):
         self.pub_condition = self.create_publisher(
             ConditionIndicators, CONDITION, qos.topic_profile(topics.CONDITION, fast))
         self.pub_spectrum = self.create_publisher(Spectrum, SPECTRUM, qos.topic_profile(topics.SPECTRUM, fast))
+        self.pub_order_spectrum: Any = None  # created with the first order spectra: no empty channel before
+        self.out_qos = qos.topic_profile(topics.ORDER_SPECTRUM, fast)
         self.pub_diagnostics = self.create_publisher(
             DiagnosticArray, topics.DIAGNOSTICS, qos.topic_profile(topics.DIAGNOSTICS, fast))
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
         self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
         self.create_subscription(RotorState, ROTOR_STATE, self._on_rotor_state, in_qos)
+        self.create_subscription(OperatingPoint, OPERATING_POINT_APPLIED, self._on_operating_point,
+                                 qos.keep_all_reliable())
         self.create_service(Trigger, "~/reset_alarms", self._on_reset)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.values["diagnostic_period_s"], self._publish_diagnostics, clock=self.steady)
         self.latest: dict[str, ChannelCondition] = {}
         self.last_data = time.monotonic()
-        self.counts = {CONDITION: 0, SPECTRUM: 0, topics.DIAGNOSTICS: 0}
+        self.counts = {CONDITION: 0, SPECTRUM: 0, ORDER_SPECTRUM: 0, topics.DIAGNOSTICS: 0}
         self.blocks = 0
         self.cpu_s: list[float] = []  # thread CPU time per block: feed + publish
         self.events: list[dict[str, Any]] = []
@@ -199,7 +211,13 @@ class MonitorNode(Node):
     def _on_rotor_state(self, msg: RotorState) -> None:
         block = state_block_from_msg(msg)
         if len(block):
-            self.monitor.set_rotation(rotation_hz_from_state(block, self.speed_rpm))
+            self.tachometer = True
+            self.monitor.set_rotation(rotation_hz_from_state(block, self.speed.at(block.t0)))
+
+    def _on_operating_point(self, msg: OperatingPoint) -> None:
+        if msg.accepted:
+            stamp = msg.header.stamp
+            self.speed.apply(stamp.sec + 1e-9 * stamp.nanosec, msg.speed_rpm, msg.ramp_s)
 
     def _on_acceleration(self, msg: AccelerationBlock) -> None:
         t0 = time.thread_time()
@@ -209,6 +227,8 @@ class MonitorNode(Node):
             self.monitor = ConditionMonitor(self.monitor.settings)
             return
         self.last_data = time.monotonic()
+        if not self.tachometer and self.speed.events:  # no RotorState: the applied operating point's speed
+            self.monitor.set_rotation(self.speed.at(block.t0 + len(block) / block.sample_rate) / 60.0)
         update = self.monitor.feed(block)
         self.blocks += 1
         for condition in update.conditions:
@@ -219,6 +239,12 @@ class MonitorNode(Node):
             for spectrum in update.spectra.spectra:
                 self.pub_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.spectra)))
             self.counts[SPECTRUM] += len(update.spectra.spectra)
+        if update.order_spectra is not None:
+            if self.pub_order_spectrum is None:
+                self.pub_order_spectrum = self.create_publisher(Spectrum, ORDER_SPECTRUM, self.out_qos)
+            for spectrum in update.order_spectra.spectra:
+                self.pub_order_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.order_spectra)))
+            self.counts[ORDER_SPECTRUM] += len(update.order_spectra.spectra)
         for event in update.events:
             text = f"{event.channel}: {LEVEL_NAMES[event.old]} -> {LEVEL_NAMES[event.new]} at {event.value:.3g} mm/s"
             self.get_logger().info(f"t = {event.t_s:.3f} s: {text}")
@@ -236,11 +262,13 @@ class MonitorNode(Node):
         stale = idle if idle > self.values["stale_after_s"] else None
         levels = self.monitor.levels()
         settings = self.monitor.settings
+        source = settings.baseline.source if settings.baseline is not None else ""
         statuses = []
         for name, condition in self.latest.items():
+            limits = self.monitor.limits_for(name)
             fields = status_fields(
-                self.get_name(), condition, levels.get(name, 0) if condition.velocity_unit == "mm/s" else 0,
-                settings.limits, settings.zone_table, stale,
+                self.get_name(), condition, levels.get(name, 0) if limits is not None else 0,
+                limits, settings.zone_table, stale, source if limits is not settings.limits else "",
             )
             fields["level"] = bytes([fields["level"]])
             statuses.append(fields)

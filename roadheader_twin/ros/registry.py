@@ -112,6 +112,15 @@ NODES: tuple[NodeEntry, ...] = (
         "LMS recording (UFF, .mat, CSV) -> /machine/acceleration at its rate",
         _names("file map rate wait_for_subscribers_s"),
     ),
+    NodeEntry(
+        "residual_monitor",
+        "tool",
+        "twin + machine ConditionIndicators -> residual, /diagnostics",
+        _names(
+            "baseline pairs twin_condition machine_condition deadband min_duration_s stale_after_s "
+            "diagnostic_period_s reliable_input"
+        ),
+    ),
 )
 
 STAGES: tuple[str, ...] = tuple(n.name for n in NODES if n.role == "stage")  # start order: downstream first
