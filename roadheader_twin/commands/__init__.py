@@ -10,4 +10,5 @@ COMMAND_MODULES = (
     "roadheader_twin.commands.dashboard",
     "roadheader_twin.commands.sweep",
     "roadheader_twin.commands.calibrate",
+    "roadheader_twin.commands.estimate",
 )
