@@ -46,7 +46,7 @@ def dynamic_load_rating(bearing: BearingConfig) -> float:
         raise ValueError(f"roller/pitch diameter ratio {ratio:.3f} outside ISO 281 Table 7 (0.01-0.20)")
     f_c = float(np.interp(ratio, FC_RATIO, FC_VALUE))
     length = d_we
-    return B_M * f_c * length ** (7.0 / 9.0) * bearing.n_rollers ** 0.75 * d_we ** (29.0 / 27.0)
+    return float(B_M * f_c * length ** (7.0 / 9.0) * bearing.n_rollers ** 0.75 * d_we ** (29.0 / 27.0))
 
 
 def equivalent_load(fx: FloatArray, fy: FloatArray) -> float:
@@ -59,7 +59,7 @@ def l10_hours(rating: float, load: float, speed_rpm: float) -> float:
     """L10h in h at radial load P (N) and speed n (r/min) (X-L4); inf without load."""
     if load <= 0.0:
         return math.inf
-    return 1e6 * (rating / load) ** LIFE_EXPONENT / (60.0 * speed_rpm)
+    return float(1e6 * (rating / load) ** LIFE_EXPONENT / (60.0 * speed_rpm))
 
 
 @dataclass(frozen=True)

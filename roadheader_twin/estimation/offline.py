@@ -29,6 +29,7 @@ DEFAULT_CHANNELS = ("shell.ax", "shell.ay")
 NOISE_FRACTION = 0.02  # measurement noise std assumed per channel, as a fraction of its RMS (X-K7)
 PRIOR_SECONDS = 4.0  # s of the twin's load model the force prior is taken from (X-K6)
 VALIDATION_BAND = (0.5, 50.0)  # Hz
+SETTLE_S = 1.0  # s left out of the validation at each end: the filter's start and the smoother's end
 
 
 @dataclass(frozen=True)
@@ -162,21 +163,28 @@ def validation(estimate: Estimate, true_force: FloatArray, true_bearing: FloatAr
     true band RMS; per bearing-force component the RMS ratio - 1 (total force) and the band correlation; the
     L10 consumption from the estimated forces against the one from the true forces."""
     low, high = VALIDATION_BAND
-    est, true = band(estimate.force, sample_rate, low, high), band(true_force, sample_rate, low, high)
-    out: dict[str, Any] = {"band_hz": [low, high], "force": {}, "bearing_force": {}, "life": {}}
+    n = len(estimate.t)
+    edge = int(SETTLE_S * sample_rate) if n > 4 * SETTLE_S * sample_rate else 0
+    keep = slice(edge, n - edge)
+    est, true = band(estimate.force[keep], sample_rate, low, high), band(true_force[keep], sample_rate, low, high)
+    out: dict[str, Any] = {"band_hz": [low, high], "settle_s": edge / sample_rate, "force": {},
+                           "bearing_force": {}, "life": {}}
     for j, name in enumerate(("Fx", "Fy", "M")):
         true_rms = float(np.sqrt(np.mean(true[:, j] ** 2)))
         err = float(np.sqrt(np.mean((est[:, j] - true[:, j]) ** 2)))
         corr = float(np.corrcoef(est[:, j], true[:, j])[0, 1]) if est[:, j].std() > 0 else 0.0
         out["force"][name] = {"correlation": corr, "rms_error_ratio": err / true_rms if true_rms > 0 else math.nan}
-    est_b, true_b = band(estimate.bearing_force, sample_rate, low, high), band(true_bearing, sample_rate, low, high)
+    est_bearing, true_bearing = estimate.bearing_force[keep], true_bearing[keep]
+    est_b, true_b = band(est_bearing, sample_rate, low, high), band(true_bearing, sample_rate, low, high)
     for j, name in enumerate(("Fx1", "Fy1", "Fx2", "Fy2")):
-        ratio = float(np.sqrt(np.mean(estimate.bearing_force[:, j] ** 2)) / np.sqrt(np.mean(true_bearing[:, j] ** 2)))
+        ratio = float(np.sqrt(np.mean(est_bearing[:, j] ** 2)) / np.sqrt(np.mean(true_bearing[:, j] ** 2)))
         corr = float(np.corrcoef(est_b[:, j], true_b[:, j])[0, 1])
         out["bearing_force"][name] = {"rms_ratio_minus_1": ratio - 1.0, "band_correlation": corr}
     ratings = (estimate.life[0].rating_n, estimate.life[1].rating_n)
-    truth_life = bearing_lives(true_bearing, ratings, estimate.speed_rpm, len(estimate.t) / sample_rate)
-    for mine, theirs in zip(estimate.life, truth_life, strict=True):
+    duration = true_bearing.shape[0] / sample_rate
+    mine_life = bearing_lives(est_bearing, ratings, estimate.speed_rpm, duration)
+    truth_life = bearing_lives(true_bearing, ratings, estimate.speed_rpm, duration)
+    for mine, theirs in zip(mine_life, truth_life, strict=True):
         out["life"][mine.name] = {"damage_estimated": mine.damage, "damage_true": theirs.damage,
                                   "ratio_minus_1": mine.damage / theirs.damage - 1.0}
     return out

@@ -12,13 +12,13 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
-from scipy.signal import welch  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import numpy.typing as npt
+from scipy.signal import welch
 
-from roadheader_twin.estimation.offline import Estimate  # noqa: E402
-from roadheader_twin.output import write_json  # noqa: E402
+from roadheader_twin.estimation.offline import Estimate
+from roadheader_twin.output import write_json
 
 FloatArray = npt.NDArray[np.float64]
 ESTIMATE_NPZ = "estimate.npz"

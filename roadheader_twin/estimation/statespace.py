@@ -102,6 +102,10 @@ class LinearModel:
         """(4,) Fx1, Fy1, Fx2, Fy2 at the equilibrium in N (the layout of timeseries.npz bearing_force)."""
         return np.asarray(self.bearings.force.reshape(-1), dtype=np.float64)
 
+    def mean_load_arm(self) -> float:
+        """|M| / |(Fx, Fy)| of the mean load in m: compares a torque with a force (observability)."""
+        return float(abs(self.mean_load[2]) / max(math.hypot(self.mean_load[0], self.mean_load[1]), 1e-300))
+
     def displacement(self, x: FloatArray) -> FloatArray:
         """q (m, rad) of states x (..., 2n - 1), the rigid rotation set to 0."""
         n1 = self.expand.shape[1]
