@@ -83,15 +83,20 @@ class BearingLife:
         }
 
 
-def bearing_life(name: str, rating: float, fx: FloatArray, fy: FloatArray, speed_rpm: float, duration_s: float,
-                 prior_damage: float = 0.0) -> BearingLife:
-    """Life figures of one bearing from its force history over duration_s s of cutting (X-L3..X-L5)."""
-    load = equivalent_load(fx, fy)
+def life_at(name: str, rating: float, load: float, speed_rpm: float, duration_s: float,
+            prior_damage: float = 0.0) -> BearingLife:
+    """Life figures of one bearing at equivalent load P_eq (N) over duration_s s of cutting (X-L4, X-L5)."""
     l10 = l10_hours(rating, load, speed_rpm)
     rate = 1.0 / l10
     damage = prior_damage + duration_s / 3600.0 * rate
     projected = (1.0 - damage) / rate if rate > 0.0 else math.inf
     return BearingLife(name, rating, load, l10, damage, rate, projected)
+
+
+def bearing_life(name: str, rating: float, fx: FloatArray, fy: FloatArray, speed_rpm: float, duration_s: float,
+                 prior_damage: float = 0.0) -> BearingLife:
+    """Life figures of one bearing from its force history over duration_s s of cutting (X-L3..X-L5)."""
+    return life_at(name, rating, equivalent_load(fx, fy), speed_rpm, duration_s, prior_damage)
 
 
 def bearing_lives(bearing_force: FloatArray, ratings: tuple[float, float], speed_rpm: float,

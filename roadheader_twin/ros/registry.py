@@ -41,6 +41,8 @@ NODES: tuple[NodeEntry, ...] = (
     NodeEntry("recorder", "tool", "twin topics -> rosbag2 MCAP bag"),
     NodeEntry("monitor", "tool", "AccelerationBlock + RotorState -> ConditionIndicators, Spectrum, /diagnostics"),
     NodeEntry("player", "tool", "rosbag2 MCAP bag -> topics, /clock"),
+    NodeEntry("load_estimator", "tool",
+              "AccelerationBlock -> LoadEstimate, WrenchStamped, BearingLoadEstimate, BearingLife"),
 )
 
 STAGES: tuple[str, ...] = tuple(n.name for n in NODES if n.role == "stage")  # start order: downstream first

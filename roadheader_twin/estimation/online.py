@@ -1,0 +1,159 @@
+"""The estimator over a stream of SensorBlocks (the load_estimator node's core; no ROS).
+
+The linear model is built when the estimator is made; the filter is tuned on the first `tune_s` seconds of
+the stream (per channel the noise std, X-K7), which are then estimated as well. Each block is filtered and a
+fixed lag of `lag` samples smoothed (X-K5): the estimates of a block come out `lag` samples after they were
+measured. A gap in first_index (a lost block on a best-effort topic) restarts the filter from its prior and is
+counted. Bearing life accumulates over everything estimated (X-L3..X-L5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.channels import SensorChannel, sensor_channels
+from roadheader_twin.config import TwinConfig
+from roadheader_twin.errors import ConfigError
+from roadheader_twin.estimation.kalman import Estimator, SteadyFilter, steady_filter
+from roadheader_twin.estimation.life import (
+    BEARING_NAMES,
+    LIFE_EXPONENT,
+    BearingLife,
+    dynamic_load_rating,
+    life_at,
+)
+from roadheader_twin.estimation.offline import NOISE_FRACTION, default_tuning
+from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
+from roadheader_twin.model.rotor import build_rotor
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class EstimateBlock:
+    """Estimates of consecutive samples from first_index on, at the sensor rate."""
+
+    first_index: int
+    sample_rate: float
+    force: FloatArray = field(repr=False)  # (n, 3) Fx, Fy (N), M (N*m)
+    force_std: FloatArray = field(repr=False)  # (3,)
+    force_covariance: FloatArray = field(repr=False)  # (3, 3)
+    bearing_force: FloatArray = field(repr=False)  # (n, 4)
+    bearing_force_std: FloatArray = field(repr=False)  # (4,)
+
+    def __len__(self) -> int:
+        return int(self.force.shape[0])
+
+
+def model_channels(config: TwinConfig, names: tuple[str, ...]) -> tuple[SensorChannel, ...]:
+    """The configuration's sensor points of `names`, in that order; ConfigError naming a missing one."""
+    known = {c.name: c for c in sensor_channels(config)}
+    missing = [n for n in names if n not in known]
+    if missing or not names:
+        raise ConfigError(f"channels {', '.join(missing) or '(none)'}: not sensor points of the configuration "
+                          f"({', '.join(known)}; the shell channels need shell.enabled=true)")
+    return tuple(known[n] for n in names)
+
+
+class OnlineEstimator:
+    """SensorBlocks in, EstimateBlocks out (see the module docstring)."""
+
+    def __init__(self, config: TwinConfig, names: tuple[str, ...], sample_rate: float, lag: int = 256,
+                 tune_s: float = 1.0, noise_fraction: float = NOISE_FRACTION) -> None:
+        self.config = config
+        self.names = names
+        self.sample_rate = sample_rate
+        self.lag = lag
+        self.noise_fraction = noise_fraction
+        self.model: LinearModel = build_linear_model(build_rotor(config), model_channels(config, names), sample_rate)
+        self.tune_samples = max(int(tune_s * sample_rate), 64)
+        self.steady: SteadyFilter | None = None
+        self._estimator: Estimator | None = None
+        self._buffer: list[FloatArray] = []
+        self._buffered_first = -1
+        self._next_in = -1  # first_index expected next
+        self._next_out = 0  # first_index of the next estimate
+        self._offset = np.zeros(len(names))
+        self.lost_samples = 0
+        self.restarts = 0
+        self.ratings = (dynamic_load_rating(config.bearings.b1), dynamic_load_rating(config.bearings.b2))
+        self._life_sum = np.zeros(2)  # sum of P^p per bearing
+        self.estimated_samples = 0
+
+    def _rows(self, block: SensorBlock) -> FloatArray:
+        index = [c.name for c in block.channels]
+        missing = [n for n in self.names if n not in index]
+        if missing:
+            raise ConfigError(f"the acceleration stream has no channel {', '.join(missing)} ({', '.join(index)})")
+        return np.column_stack([block.data[index.index(n)] for n in self.names])
+
+    def feed(self, block: SensorBlock) -> list[EstimateBlock]:
+        """Estimate a block; returns the estimates that became available (empty while tuning)."""
+        if len(block) == 0:
+            return []
+        y = self._rows(block)
+        out: list[EstimateBlock] = []
+        if self._next_in >= 0 and block.first_index != self._next_in:
+            self.lost_samples += max(block.first_index - self._next_in, 0)
+            self.restarts += 1
+            out.extend(self.flush())
+            self._estimator = Estimator(self.steady, self.lag) if self.steady is not None else None
+            self._next_out = block.first_index
+        if self._next_in < 0:
+            self._next_out = block.first_index
+        self._next_in = block.first_index + len(block)
+        if self.steady is None:
+            self._buffer.append(y)
+            if sum(len(b) for b in self._buffer) < self.tune_samples:
+                return out
+            first = np.concatenate(self._buffer)
+            self._buffer = []
+            self._offset = first.mean(axis=0)
+            self.steady = steady_filter(self.model, default_tuning(self.config, first, self.sample_rate,
+                                                                   self.noise_fraction))
+            self._estimator = Estimator(self.steady, self.lag)
+            y = first
+        assert self._estimator is not None
+        states = self._estimator.feed(y - self._offset)
+        if len(states):
+            out.append(self._block(states))
+        return out
+
+    def flush(self) -> list[EstimateBlock]:
+        """Smooth and return everything still held (end of the stream)."""
+        if self._estimator is None:
+            return []
+        states = self._estimator.finish()
+        return [self._block(states)] if len(states) else []
+
+    def _block(self, states: FloatArray) -> EstimateBlock:
+        assert self.steady is not None
+        steady, model = self.steady, self.model
+        force = steady.forces(states) + model.mean_load
+        p = steady.p_smooth if self.lag > 0 else steady.p_filt  # the fixed lag: ~ the smoothed covariance
+        cov = steady.force_covariance(p)
+        n_x = steady.n_x
+        bearing = states[:, :n_x] @ model.bearing_map.T + model.mean_bearing_force()
+        bearing_cov = model.bearing_map @ p[:n_x, :n_x] @ model.bearing_map.T
+        for b in range(2):
+            radial = np.hypot(bearing[:, 2 * b], bearing[:, 2 * b + 1])
+            self._life_sum[b] += float(np.sum(radial**LIFE_EXPONENT))
+        self.estimated_samples += len(states)
+        block = EstimateBlock(self._next_out, self.sample_rate, force, np.sqrt(np.maximum(np.diag(cov), 0.0)), cov,
+                              bearing, np.sqrt(np.maximum(np.diag(bearing_cov), 0.0)))
+        self._next_out += len(states)
+        return block
+
+    def life(self) -> tuple[BearingLife, ...]:
+        """Both bearings' life figures over everything estimated so far (X-L3..X-L5)."""
+        n = max(self.estimated_samples, 1)
+        duration = self.estimated_samples / self.sample_rate
+        return tuple(
+            life_at(name, self.ratings[b], float((self._life_sum[b] / n) ** (1.0 / LIFE_EXPONENT)),
+                    self.config.drive.speed_rpm, duration)
+            for b, name in enumerate(BEARING_NAMES)
+        )

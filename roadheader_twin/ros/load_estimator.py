@@ -1,0 +1,212 @@
+"""load_estimator node: AccelerationBlock -> OnlineEstimator -> estimated head loads, bearing loads, bearing
+life (docs/estimation.md).
+
+Topics (relative names, in the node's namespace, /roadheader unless remapped with `-r __ns:=/other`):
+in `acceleration` (AccelerationBlock: the machine's or the twin's), best effort unless `reliable_input`;
+out `estimated_load` (LoadEstimate, one per estimated block, with the std and the 3 x 3 covariance),
+`estimated_load/wrench` (WrenchStamped of each block's last estimate: force x, y and torque z),
+`estimated_bearing_load` (BearingLoadEstimate) and `bearing_life` (BearingLife, every `life_period_s` of
+sim time). Parameters: the twin's run parameters (condition, overrides: the model to invert), `channels`
+(the measured channels used, default shell.ax, shell.ay), `lag_samples` (the smoother's fixed lag),
+`noise_fraction` (X-K7). The linear model is built at start; the filter is tuned on the first second of data.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
+
+from roadheader_twin import topics
+from roadheader_twin.errors import ConfigError
+from roadheader_twin.estimation.life import BEARING_NAMES
+from roadheader_twin.estimation.online import EstimateBlock, OnlineEstimator
+from roadheader_twin.io.wire.messages import sensor_block_from_msg
+from roadheader_twin.ros import qos
+from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
+from roadheader_twin.ros.convert import to_msg
+from roadheader_twin.ros.params import declare_settings
+
+NAME = "load_estimator"
+NAMESPACE = topics.ACCELERATION.rsplit("/", 1)[0]  # "/roadheader"
+ACCELERATION = "acceleration"
+ESTIMATED_LOAD, ESTIMATED_WRENCH = "estimated_load", "estimated_load/wrench"
+ESTIMATED_BEARING_LOAD, BEARING_LIFE = "estimated_bearing_load", "bearing_life"
+ESTIMATOR_PARAMS: dict[str, tuple[Any, str]] = {
+    "channels": (["shell.ax", "shell.ay"], "measured channels the estimate uses (sensor point names)"),
+    "lag_samples": (256, "fixed lag of the smoother in samples (0: the filter alone)"),
+    "noise_fraction": (0.02, "measurement noise std per channel as a fraction of its RMS over the first second"),
+    "life_period_s": (1.0, "s of sim time between two bearing_life messages"),
+    "reliable_input": (False, "subscribe reliable (lock-step runs, tests); default best effort"),
+}
+
+
+def stamp(t: float) -> dict[str, int]:
+    """builtin_interfaces/Time fields of t s."""
+    sec = int(np.floor(t))
+    return {"sec": sec, "nanosec": round((t - sec) * 1e9) % 1_000_000_000}
+
+
+def load_fields(block: EstimateBlock, channels: list[str]) -> dict[str, Any]:
+    """LoadEstimate fields of a block."""
+    return {
+        "header": {"stamp": stamp(block.first_index / block.sample_rate)},
+        "sample_period": 1.0 / block.sample_rate, "first_sample_index": block.first_index, "samples": len(block),
+        "force": block.force.reshape(-1).tolist(), "force_std": np.tile(block.force_std, len(block)).tolist(),
+        "covariance": block.force_covariance.reshape(-1).tolist(), "channels": channels,
+    }
+
+
+def bearing_fields(block: EstimateBlock) -> dict[str, Any]:
+    """BearingLoadEstimate fields of a block."""
+    return {
+        "header": {"stamp": stamp(block.first_index / block.sample_rate)},
+        "sample_period": 1.0 / block.sample_rate, "first_sample_index": block.first_index, "samples": len(block),
+        "bearing_force": block.bearing_force.reshape(-1).tolist(),
+        "bearing_force_std": np.tile(block.bearing_force_std, len(block)).tolist(),
+    }
+
+
+def wrench_fields(block: EstimateBlock) -> dict[str, Any]:
+    """WrenchStamped of the block's last estimate (force x, y in N, torque z in N*m)."""
+    fx, fy, m = (float(v) for v in block.force[-1])
+    t = (block.first_index + len(block) - 1) / block.sample_rate
+    return {"header": {"stamp": stamp(t), "frame_id": "cutting_head"},
+            "wrench": {"force": {"x": fx, "y": fy, "z": 0.0}, "torque": {"x": 0.0, "y": 0.0, "z": m}}}
+
+
+class LoadEstimatorNode(Node):
+    """Thin adapter over OnlineEstimator (see the module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__(NAME, namespace=NAMESPACE)
+        self.values: dict[str, Any] = {}
+        for name, (default, text) in ESTIMATOR_PARAMS.items():
+            descriptor = ParameterDescriptor(description=text, dynamic_typing=True, read_only=True)
+            self.values[name] = self.declare_parameter(name, default, descriptor).value
+        self.settings = declare_settings(self)
+        self.channels = [str(c) for c in self.values["channels"]]
+        lag = self.values["lag_samples"]
+        if isinstance(lag, bool) or not isinstance(lag, int) or lag < 0:
+            raise ConfigError(f"parameter lag_samples = {lag!r}: expected a whole number >= 0")
+        self.estimator: OnlineEstimator | None = None
+        self.lag = int(lag)
+        self.exit_code = 0
+        self.done = False
+        self.interrupted = False
+        out_qos = qos.profile("block", self.settings.fast)
+        self.pub_load = self.create_publisher(LoadEstimate, ESTIMATED_LOAD, out_qos)
+        self.pub_wrench = self.create_publisher(WrenchStamped, ESTIMATED_WRENCH, out_qos)
+        self.pub_bearing = self.create_publisher(BearingLoadEstimate, ESTIMATED_BEARING_LOAD, out_qos)
+        self.pub_life = self.create_publisher(BearingLife, BEARING_LIFE, out_qos)
+        in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
+        self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
+        self.counts = {ESTIMATED_LOAD: 0, ESTIMATED_WRENCH: 0, ESTIMATED_BEARING_LOAD: 0, BEARING_LIFE: 0}
+        self.blocks = 0
+        self.next_life_s = 0.0
+        self.cpu_s: list[float] = []
+        self.get_logger().info(f"estimating from {', '.join(self.channels)} of "
+                               f"{self.resolve_topic_name(ACCELERATION)} -> {self.resolve_topic_name(ESTIMATED_LOAD)}")
+
+    def _on_acceleration(self, msg: AccelerationBlock) -> None:
+        t0 = time.thread_time()
+        block = sensor_block_from_msg(msg)
+        if len(block) == 0:  # end-of-run marker: smooth what is held, then start afresh
+            if self.estimator is not None:
+                for out in self.estimator.flush():
+                    self._publish(out)
+                self._publish_life(force=True)
+            self.estimator = None
+            return
+        if self.estimator is None or self.estimator.sample_rate != block.sample_rate:
+            self.estimator = OnlineEstimator(self.settings.config, tuple(self.channels), block.sample_rate, self.lag,
+                                             noise_fraction=float(self.values["noise_fraction"]))
+        for out in self.estimator.feed(block):
+            self._publish(out)
+        self.blocks += 1
+        self._publish_life()
+        self.cpu_s.append(time.thread_time() - t0)
+
+    def _publish(self, block: EstimateBlock) -> None:
+        self.pub_load.publish(to_msg(LoadEstimate, load_fields(block, self.channels)))
+        self.pub_wrench.publish(to_msg(WrenchStamped, wrench_fields(block)))
+        self.pub_bearing.publish(to_msg(BearingLoadEstimate, bearing_fields(block)))
+        self.counts[ESTIMATED_LOAD] += 1
+        self.counts[ESTIMATED_WRENCH] += 1
+        self.counts[ESTIMATED_BEARING_LOAD] += 1
+
+    def _publish_life(self, force: bool = False) -> None:
+        est = self.estimator
+        if est is None or est.estimated_samples == 0:
+            return
+        t = est.estimated_samples / est.sample_rate
+        if not force and t < self.next_life_s:
+            return
+        self.next_life_s = t + float(self.values["life_period_s"])
+        lives = est.life()
+        self.pub_life.publish(to_msg(BearingLife, {
+            "header": {"stamp": stamp(t)}, "bearing": list(BEARING_NAMES),
+            "dynamic_load_rating_n": [life.rating_n for life in lives],
+            "equivalent_load_n": [life.equivalent_load_n for life in lives], "l10_h": [life.l10_h for life in lives],
+            "damage": [life.damage for life in lives],
+            "damage_per_cutting_hour": [life.damage_per_cutting_hour for life in lives],
+            "projected_life_h": [life.projected_life_h for life in lives], "cutting_time_h": t / 3600.0,
+        }))
+        self.counts[BEARING_LIFE] += 1
+
+    def summary(self) -> dict[str, Any]:
+        """Blocks in, lost samples, messages out, CPU time per block (ms)."""
+        cpu = np.asarray(self.cpu_s) * 1e3
+        est = self.estimator
+        return {
+            "node": self.get_name(), "blocks": self.blocks, "lost_samples": est.lost_samples if est else 0,
+            "restarts": est.restarts if est else 0,
+            "published": {self.resolve_topic_name(t): n for t, n in self.counts.items()},
+            "cpu_ms_per_block": {"median": float(np.median(cpu)) if cpu.size else None,
+                                 "p95": float(np.percentile(cpu, 95)) if cpu.size else None},
+        }
+
+    def write_summary(self) -> None:
+        """Write summary() as JSON to the `summary_file` parameter, if set."""
+        if self.settings.summary_file:
+            path = Path(self.settings.summary_file)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(self.summary(), indent=1))
+
+    def interrupt(self) -> None:
+        """SIGINT: summary, stop."""
+        self.interrupted = True
+        self.write_summary()
+        self.done = True
+
+    def terminate(self) -> None:
+        """SIGTERM: as SIGINT."""
+        self.interrupt()
+
+    def housekeeping(self) -> None:
+        """Called by run_node's spin loop; nothing periodic."""
+
+    def housekeeping_period(self) -> float:
+        """run_node's spin timeout in s."""
+        return HOUSEKEEPING_S
+
+    def set_up(self, imported_at: float) -> None:
+        """run_node's start-up mark: no part in the start-up handshake."""
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script / `ros2 run roadheader_twin load_estimator`."""
+    return run_node(LoadEstimatorNode, NAME, args)  # type: ignore[arg-type]  # duck-typed as the monitor
+
+
+if __name__ == "__main__":
+    sys.exit(main())
