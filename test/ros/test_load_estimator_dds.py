@@ -1,0 +1,143 @@
+"""The load_estimator node over real DDS gives what OnlineEstimator gives on the same blocks, and loses none.
+
+The test process runs 3 s of the shell-enabled twin, publishes its AccelerationBlocks (reliable) to a
+load_estimator process and collects LoadEstimate, WrenchStamped, BearingLoadEstimate and BearingLife; the
+same blocks go through the core in this process."""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+import time
+from collections import defaultdict
+from typing import Any
+
+import dds_helpers
+import numpy as np
+import pipeline_helpers
+import pytest
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
+
+from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.config import load_config
+from roadheader_twin.estimation.online import OnlineEstimator
+from roadheader_twin.io.wire.messages import acceleration_block_fields
+from roadheader_twin.ros import qos
+from roadheader_twin.ros.convert import to_msg
+from roadheader_twin.simulate import run
+
+pytestmark = pytest.mark.dds
+
+OVERRIDES = ["shell.enabled=true"]
+OUT_TOPICS = {
+    "/roadheader/estimated_load": LoadEstimate,
+    "/roadheader/estimated_load/wrench": WrenchStamped,
+    "/roadheader/estimated_bearing_load": BearingLoadEstimate,
+    "/roadheader/bearing_life": BearingLife,
+}
+
+
+class Peer:
+    """Publishes the blocks, collects the outputs."""
+
+    def __init__(self, domain: int) -> None:
+        with dds_helpers.environ_set(dds_helpers.dds_overrides(domain)):
+            self.context = Context()
+            rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+            self.node = Node(f"test_estimator_peer_{os.getpid()}", context=self.context)
+        reliable = qos.keep_all_reliable()
+        self.pub = self.node.create_publisher(AccelerationBlock, "/roadheader/acceleration", reliable)
+        self.got: dict[str, list[Any]] = defaultdict(list)
+        self.lock = threading.Lock()
+        for topic, kind in OUT_TOPICS.items():
+            self.node.create_subscription(kind, topic, self._keep(topic), reliable)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.stop = False
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _keep(self, topic: str) -> Any:
+        def keep(msg: Any) -> None:
+            with self.lock:
+                self.got[topic].append(msg)
+
+        return keep
+
+    def _spin(self) -> None:
+        while not self.stop:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def samples(self) -> int:
+        with self.lock:
+            return sum(m.samples for m in self.got["/roadheader/estimated_load"])
+
+    def close(self) -> None:
+        self.stop = True
+        self.thread.join(timeout=5)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    config = load_config("fp6", OVERRIDES)
+    blocks: list[SensorBlock] = run(config, 41, 2.5).sensor
+    domain = dds_helpers.private_domain_id()
+    out = tmp_path_factory.mktemp("estimator")
+    params = {"reliable_input": True, "overrides": str(OVERRIDES), "summary_file": str(out / "est.json")}
+    proc = dds_helpers.spawn_node_process(pipeline_helpers.node_args("load_estimator", params),
+                                          pipeline_helpers.node_env(domain))
+    peer = Peer(domain)
+    try:
+        dds_helpers.wait_for_subscribers(peer.pub, timeout=120)
+        for topic in OUT_TOPICS:
+            dds_helpers.wait_until(lambda t=topic: peer.node.count_publishers(t) >= 1, 60, f"publisher of {topic}")
+        time.sleep(1.0)  # reader-side discovery (docs/ros.md: settle)
+        for block in blocks:
+            peer.pub.publish(to_msg(AccelerationBlock, acceleration_block_fields(block)))
+            time.sleep(0.002)
+        end = SensorBlock(blocks[-1].first_index + len(blocks[-1]), blocks[0].sample_rate, blocks[0].channels,
+                          np.zeros((len(blocks[0].channels), 0)))
+        peer.pub.publish(to_msg(AccelerationBlock, acceleration_block_fields(end)))
+        total = sum(len(b) for b in blocks)
+        dds_helpers.wait_until(lambda: peer.samples() >= total, 180, "every estimate")
+        time.sleep(0.5)
+        with peer.lock:
+            got = {k: list(v) for k, v in peer.got.items()}
+    finally:
+        output = dds_helpers.stop_process_group(proc)
+        peer.close()
+    return {"blocks": blocks, "got": got, "config": config, "output": output, "summary": out / "est.json"}
+
+
+def test_estimates_equal_the_core_and_none_is_lost(session: dict[str, Any]) -> None:
+    blocks = session["blocks"]
+    core = OnlineEstimator(session["config"], ("shell.ax", "shell.ay"), blocks[0].sample_rate, lag=256)
+    expected = [e for b in blocks for e in core.feed(b)] + core.flush()
+    msgs = session["got"]["/roadheader/estimated_load"]
+    assert len(msgs) == len(expected)
+    index = blocks[0].first_index
+    for msg, ref in zip(msgs, expected, strict=True):
+        assert msg.first_sample_index == ref.first_index == index  # contiguous: no sample lost
+        index += msg.samples
+        np.testing.assert_array_equal(np.asarray(msg.force).reshape(-1, 3), ref.force)
+        assert list(msg.channels) == ["shell.ax", "shell.ay"]
+    assert index == blocks[-1].first_index + len(blocks[-1])
+    bearing = session["got"]["/roadheader/estimated_bearing_load"]
+    assert sum(m.samples for m in bearing) == index - blocks[0].first_index
+    wrench = session["got"]["/roadheader/estimated_load/wrench"]
+    assert len(wrench) == len(msgs)
+    assert wrench[-1].wrench.force.x == pytest.approx(expected[-1].force[-1, 0], rel=1e-12)
+    lives = session["got"]["/roadheader/bearing_life"]
+    assert lives and list(lives[-1].bearing) == ["b1", "b2"] and all(v > 0 for v in lives[-1].l10_h)
+    summary = json.loads(session["summary"].read_text())
+    assert summary["lost_samples"] == 0 and summary["restarts"] == 0
