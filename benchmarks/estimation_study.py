@@ -10,14 +10,10 @@ RMS ratio, L10 consumption ratio.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 
-import numpy as np
-
 from roadheader_twin.config import load_config
-from roadheader_twin.estimation import offline
-from roadheader_twin.simulate import run
+from roadheader_twin.estimation.study import seed_study
 
 
 def main() -> None:
@@ -29,28 +25,10 @@ def main() -> None:
     parser.add_argument("--noise", type=float, default=0.02)
     args = parser.parse_args()
     names = tuple(args.channels.split(","))
-    config = load_config("fp6", ["shell.enabled=true", "sensor.noise_density=0"])
-    wrong = dataclasses.replace(config, shell=dataclasses.replace(config.shell, k_s=1.1 * config.shell.k_s))
+    config = load_config("fp6", ["shell.enabled=true"])
     for seed in (int(s) for s in args.seeds.split(",")):
-        result = run(config, seed, args.duration)
-        state, sensor = result.state(), result.sensor_block()
-        assert sensor is not None
-        t_s = (sensor.first_index + np.arange(len(sensor))) / sensor.sample_rate
-        keep = t_s >= config.integrator.warmup
-        rng = np.random.default_rng(10_000 + seed)
-        index = [c.name for c in sensor.channels]
-        y = np.column_stack([sensor.data[index.index(n), keep] for n in names])
-        y = y + args.noise * y.std(axis=0) * rng.standard_normal(y.shape)
-        t = (state.first_index + np.arange(len(state))) * state.period
-        true_f = np.column_stack([np.interp(t_s[keep], t, state.head_load[:, k]) for k in (1, 0, 3)])
-        true_b = np.column_stack([np.interp(t_s[keep], t, state.bearing_force[:, k]) for k in range(4)])
-        for label, model_config in (("exact", config), ("k_s+10%", wrong)):
-            chosen = tuple(c for n in names for c in offline.sensor_channels(model_config) if c.name == n)
-            tuning = offline.default_tuning(model_config, y, sensor.sample_rate)
-            prepared = offline.prepare(model_config, chosen, sensor.sample_rate, tuning)
-            est = offline.estimate_states(prepared, y, t_s[keep], model_config, names)
-            v = offline.validation(est, true_f, true_b, sensor.sample_rate)
-            print(json.dumps({"seed": seed, "model": label, **v}), flush=True)
+        for label, figures in seed_study(config, seed, args.duration, names, args.noise).items():
+            print(json.dumps({"seed": seed, "model": label, **figures}), flush=True)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,28 @@
+"""Issue 17 section 4 on held-out seeds (not those of the documented study): the twin as the machine, random
+loads, 2 % sensor noise, only shell.ax and shell.ay. Thresholds: the issue's where the study reaches them on
+every seed (correlation, bearing-force RMS, L10 consumption), and the study's worst case plus margin for the
+RMS error, which reaches the issue's 20 % on 7 of 8 axis-seeds (docs/estimation.md)."""
+
+from __future__ import annotations
+
+import pytest
+
+from roadheader_twin.config import load_config
+from roadheader_twin.estimation.study import seed_study
+
+
+@pytest.mark.parametrize("seed", [25, 26])
+def test_shell_only_estimate_on_an_unseen_seed(seed: int) -> None:
+    figures = seed_study(load_config("fp6", ["shell.enabled=true"]), seed, 6.0, ("shell.ax", "shell.ay"))
+    exact, wrong = figures["exact"], figures["k_s+10%"]
+    for axis in ("Fx", "Fy"):
+        assert exact["force"][axis]["correlation"] >= 0.9
+        assert exact["force"][axis]["rms_error_ratio"] <= 0.3
+        assert wrong["force"][axis]["correlation"] >= 0.9  # the 10 % boom error degrades, does not break
+        assert wrong["force"][axis]["rms_error_ratio"] >= exact["force"][axis]["rms_error_ratio"] - 0.02
+    for name, bearing in exact["bearing_force"].items():
+        assert abs(bearing["rms_ratio_minus_1"]) <= 0.15, name
+    for name, life in exact["life"].items():
+        assert abs(life["ratio_minus_1"]) <= 0.10, name
+    # the torque is not observable from the shell (X-O2): its estimate stays at the mean, the error is the truth
+    assert exact["force"]["M"]["rms_error_ratio"] == pytest.approx(1.0, abs=0.01)
