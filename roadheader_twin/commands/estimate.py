@@ -10,15 +10,24 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.channels import Channel
-from roadheader_twin.commands.common import add_config_options, out_path, positive_float, prepare_out_dir
+from roadheader_twin.commands.common import (
+    add_config_options,
+    check_input_file,
+    out_path,
+    positive_float,
+    prepare_out_dir,
+)
 from roadheader_twin.config import TwinConfig, config_from_file, load_config
 from roadheader_twin.errors import ArgumentError, DataFormatError
+
+if TYPE_CHECKING:
+    from roadheader_twin.estimation.rock import FeatureTable
 
 FloatArray = npt.NDArray[np.float64]
 Truth = tuple[FloatArray, FloatArray, FloatArray]  # t (s), loads (n, 3), bearing forces (n, 4)
@@ -68,14 +77,38 @@ def read_source(src: Path, condition: TwinConfig | None) -> tuple[list[Channel],
     raise DataFormatError(src, "not a simulate folder, a bag, a folder with bag/ or a measurement file")
 
 
+def rock_track(table: FeatureTable, force: FloatArray, rate: float) -> tuple[tuple[FloatArray, FloatArray],
+                                                                           dict[str, Any]]:
+    """Per sample the rock posterior's mean and std (each window's, held over the window; NaN before the first
+    window ends), and the summary's last posterior (X-R1..X-R5)."""
+    from roadheader_twin.estimation.rock import CLASS_EDGES, CLASS_LABELS, RockEstimator, window_features
+
+    n = force.shape[0]
+    window = int(rate)
+    rock_f, rock_std = np.full(n, np.nan), np.full(n, np.nan)
+    estimator = RockEstimator(table)
+    for k, features in enumerate(window_features(force, rate)):
+        estimator.update(features)
+        rock_f[(k + 1) * window - 1:(k + 2) * window - 1] = estimator.mean()
+        rock_std[(k + 1) * window - 1:(k + 2) * window - 1] = estimator.std()
+    summary = {"rock_f": estimator.mean(), "rock_f_std": estimator.std(), "class_labels": list(CLASS_LABELS),
+               "class_f_edges": [e if np.isfinite(e) else None for e in CLASS_EDGES],
+               "class_probability": estimator.class_probabilities().tolist()}
+    return (rock_f, rock_std), summary
+
+
 def cmd_estimate(args: argparse.Namespace) -> int:
     """Estimate; write DIR/estimate.npz, DIR/summary.json, DIR/report.html."""
     from roadheader_twin.estimation import offline, report
+    from roadheader_twin.estimation.rock_table import load_table
 
     names = tuple(n.strip() for n in args.channels.split(",") if n.strip())
     if not names:
         raise ArgumentError("--channels: name at least one channel, e.g. shell.ax,shell.ay")
     mapping = dict(args.map)
+    table = None
+    if args.rock_table is not None:
+        table = load_table(check_input_file(args.rock_table, "--rock-table"))  # before the work
     out = prepare_out_dir(args.out)
     condition = None
     if args.condition is not None or args.overrides:
@@ -98,7 +131,10 @@ def cmd_estimate(args: argparse.Namespace) -> int:
         n = y.shape[0]
         truth_arrays = (truth[1][:n], truth[2][:n])
         summary["validation"] = offline.validation(estimate, truth_arrays[0], truth_arrays[1], rate)
-    report.write_npz(estimate, out)
+    rock = None
+    if table is not None:
+        rock, summary["rock"] = rock_track(table, estimate.force, rate)
+    report.write_npz(estimate, out, rock)
     report.write_summary(out, summary)
     path = report.write_report(estimate, summary, out, rate, truth_arrays)
     print(f"estimated the head loads from {', '.join(names)} of {args.src} ({y.shape[0]} samples at {rate:g} Hz)")
@@ -123,5 +159,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                         help="the measured channel of a model channel (repeatable)")
     parser.add_argument("--noise-fraction", type=positive_float, default=NOISE_FRACTION,
                         help="measurement noise std per channel as a fraction of its RMS (default 0.02)")
+    parser.add_argument("--rock-table", type=Path, default=None, metavar="TABLE.json",
+                        help="the rock estimator's likelihood table (python -m roadheader_twin.estimation.rock_table)")
     parser.add_argument("--out", type=out_path, required=True, help="output folder")
     parser.set_defaults(handler=cmd_estimate)

@@ -28,15 +28,16 @@ LOAD_LABELS = ("Fx on x_h [N]", "Fy on y_h [N]", "M [N*m]")
 BEARING_LABELS = ("Fx1 [N]", "Fy1 [N]", "Fx2 [N]", "Fy2 [N]")
 
 
-def write_npz(estimate: Estimate, out: Path) -> Path:
+def write_npz(estimate: Estimate, out: Path, rock: tuple[FloatArray, FloatArray] | None = None) -> Path:
     """estimate.npz: t (s), force and force_std (n, 3), bearing_force and bearing_force_std (n, 4), rock_f and
-    rock_f_std (n; NaN: the rock estimator did not run)."""
+    rock_f_std (n; NaN where the rock estimator did not run)."""
     path = out / ESTIMATE_NPZ
     tmp = out / (ESTIMATE_NPZ + ".tmp.npz")
     n = len(estimate.t)
+    rock_f, rock_std = rock if rock is not None else (np.full(n, np.nan), np.full(n, np.nan))
     np.savez(tmp, t=estimate.t, force=estimate.force, force_std=estimate.force_std,
              bearing_force=estimate.bearing_force, bearing_force_std=estimate.bearing_force_std,
-             rock_f=np.full(n, np.nan), rock_f_std=np.full(n, np.nan), channels=np.array(estimate.channels))
+             rock_f=rock_f, rock_f_std=rock_std, channels=np.array(estimate.channels))
     tmp.replace(path)
     return path
 

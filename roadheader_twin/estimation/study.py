@@ -9,21 +9,36 @@ shell.k_s off by +10 %, and returns offline.validation's figures for both.
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadheader_twin.channels import sensor_channels
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.estimation import offline
 from roadheader_twin.simulate import run
 
+FloatArray = npt.NDArray[np.float64]
 BOOM_ERROR = 1.10  # the model's k_s against the machine's
 
 
-def seed_study(config: TwinConfig, seed: int, duration: float, names: tuple[str, ...],
-               noise: float = 0.02) -> dict[str, dict[str, Any]]:
-    """{"exact": validation, "k_s+10%": validation} of one seed."""
+@dataclass(frozen=True)
+class TwinMeasurement:
+    """The twin as the machine: the named channels with noise (n, n_out), their times, the true loads (n, 3)
+    and bearing forces (n, 4) at those times."""
+
+    y: FloatArray = field(repr=False)
+    t: FloatArray = field(repr=False)
+    true_force: FloatArray = field(repr=False)
+    true_bearing: FloatArray = field(repr=False)
+    sample_rate: float
+
+
+def twin_measurement(config: TwinConfig, seed: int, duration: float, names: tuple[str, ...],
+                     noise: float = 0.02) -> TwinMeasurement:
+    """Run the twin (its sensor noise off) and add white noise of `noise` x each channel's RMS."""
     machine = dataclasses.replace(config, sensor=dataclasses.replace(config.sensor, noise_density=0.0))
     result = run(machine, seed, duration)
     state, sensor = result.state(), result.sensor_block()
@@ -38,12 +53,21 @@ def seed_study(config: TwinConfig, seed: int, duration: float, names: tuple[str,
     t = (state.first_index + np.arange(len(state))) * state.period
     true_f = np.column_stack([np.interp(t_s[keep], t, state.head_load[:, k]) for k in (1, 0, 3)])
     true_b = np.column_stack([np.interp(t_s[keep], t, state.bearing_force[:, k]) for k in range(4)])
+    return TwinMeasurement(y, t_s[keep], true_f, true_b, sensor.sample_rate)
+
+
+def estimate_measurement(config: TwinConfig, m: TwinMeasurement, names: tuple[str, ...]) -> offline.Estimate:
+    """The offline estimate of a TwinMeasurement with the model of `config`."""
+    chosen = tuple(c for n in names for c in sensor_channels(config) if c.name == n)
+    prepared = offline.prepare(config, chosen, m.sample_rate, offline.default_tuning(config, m.y, m.sample_rate))
+    return offline.estimate_states(prepared, m.y, m.t, config, names)
+
+
+def seed_study(config: TwinConfig, seed: int, duration: float, names: tuple[str, ...],
+               noise: float = 0.02) -> dict[str, dict[str, Any]]:
+    """{"exact": validation, "k_s+10%": validation} of one seed."""
+    m = twin_measurement(config, seed, duration, names, noise)
     wrong = dataclasses.replace(config, shell=dataclasses.replace(config.shell, k_s=BOOM_ERROR * config.shell.k_s))
-    out = {}
-    for label, model_config in (("exact", config), ("k_s+10%", wrong)):
-        chosen = tuple(c for n in names for c in sensor_channels(model_config) if c.name == n)
-        tuning = offline.default_tuning(model_config, y, sensor.sample_rate)
-        prepared = offline.prepare(model_config, chosen, sensor.sample_rate, tuning)
-        estimate = offline.estimate_states(prepared, y, t_s[keep], model_config, names)
-        out[label] = offline.validation(estimate, true_f, true_b, sensor.sample_rate)
-    return out
+    return {label: offline.validation(estimate_measurement(model, m, names), m.true_force, m.true_bearing,
+                                      m.sample_rate)
+            for label, model in (("exact", config), ("k_s+10%", wrong))}

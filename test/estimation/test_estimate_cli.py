@@ -51,3 +51,26 @@ def test_bad_input_is_one_line(twin_run: Path, tmp_path: Path, args: list[str], 
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and what in lines[0], done.stderr
+
+
+def test_rock_table_gives_rock_f(twin_run: Path, tmp_path: Path) -> None:
+    """A table whose f = 6 row is the fp6 twin's feature level (a 6 s fp6 run: between the rows of f = 4 and
+    f = 10 with twice the level) puts f near 6, narrow, 'medium' most likely; a broken table is one line."""
+    import json
+
+    table = {"f": [4.0, 6.0, 10.0], "names": ["Fx_band_rms", "Fy_band_rms"],
+             "mean": [[7.0e3, 8.3e3], [1.39e4, 1.66e4], [3.76e4, 4.36e4]],
+             "std": [[1.0e3, 2.3e3], [1.05e3, 2.3e3], [5.3e3, 6.5e3]]}
+    (tmp_path / "t.json").write_text(json.dumps(table))
+    done = run_twin("estimate", str(twin_run), "--rock-table", str(tmp_path / "t.json"), "--out",
+                    str(tmp_path / "e"), timeout=900)
+    assert done.returncode == 0, done.stderr
+    rock = json.loads((tmp_path / "e" / "summary.json").read_text())["rock"]
+    assert abs(rock["rock_f"] - 6.0) < 1.0 and rock["rock_f_std"] < 1.0
+    assert rock["class_probability"][1] == max(rock["class_probability"])
+    with np.load(tmp_path / "e" / "estimate.npz") as data:
+        assert np.isnan(data["rock_f"][0]) and np.isfinite(data["rock_f"][-1])
+    (tmp_path / "bad.json").write_text("{\"f\": [6, 4]}")
+    bad = run_twin("estimate", str(twin_run), "--rock-table", str(tmp_path / "bad.json"), "--out",
+                   str(tmp_path / "e2"), timeout=900)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "rock table" in bad.stderr
