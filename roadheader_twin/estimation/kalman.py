@@ -185,6 +185,14 @@ def run_smoother(a: FloatArray, j: FloatArray, pred: FloatArray, filt: FloatArra
         nxt = cur
 
 
+def warm_up_kernels() -> None:
+    """Compile (or load from the cache) run_filter and run_smoother on a 1-state system."""
+    one = np.ones((1, 1))
+    pred, filt, out = np.empty((2, 1)), np.empty((2, 1)), np.empty((2, 1))
+    run_filter(one, one, one, np.zeros((2, 1)), np.zeros(1), pred, filt)
+    run_smoother(one, one, pred, filt, filt[-1], out)
+
+
 class Estimator:
     """The steady-state filter and smoother over blocks of measurements; keeps its state between blocks.
 

@@ -103,10 +103,12 @@ def select_channels(config: TwinConfig, measured: list[Channel], names: tuple[st
 
 
 def default_tuning(config: TwinConfig, y: FloatArray, sample_rate: float,
-                   noise_fraction: float = NOISE_FRACTION) -> Tuning:
-    """The filter's covariances: the force prior of the load model (X-K6), and per channel a noise std of
-    noise_fraction of its RMS or the configured sensor noise, whichever is larger (X-K7)."""
-    broadband, line_std, line_hz = force_prior(config, sample_rate)
+                   noise_fraction: float = NOISE_FRACTION,
+                   prior: tuple[FloatArray, FloatArray, float] | None = None) -> Tuning:
+    """The filter's covariances: the force prior of the load model (X-K6; `prior`: force_prior's result
+    computed beforehand), and per channel a noise std of noise_fraction of its RMS or the configured sensor
+    noise, whichever is larger (X-K7)."""
+    broadband, line_std, line_hz = prior if prior is not None else force_prior(config, sample_rate)
     sensor_sigma = config.sensor.noise_density * math.sqrt(sample_rate / 2.0)
     rms = np.sqrt(np.mean((y - y.mean(axis=0)) ** 2, axis=0))
     noise = np.maximum(noise_fraction * rms, max(sensor_sigma, 1e-9))

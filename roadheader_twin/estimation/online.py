@@ -1,7 +1,8 @@
 """The estimator over a stream of SensorBlocks (the load_estimator node's core; no ROS).
 
-The linear model is built when the estimator is made; the filter is tuned on the first `tune_s` seconds of
-the stream (per channel the noise std, X-K7), which are then estimated as well. Each block is filtered and a
+The linear model and the force prior (X-K6) are built when the estimator is made, and the filter loops
+compiled (or loaded from numba's cache); the filter is tuned on the first `tune_s` seconds of the stream (per
+channel the noise std, X-K7, one Riccati solution), which are then estimated as well. Each block is filtered and a
 fixed lag of `lag` samples smoothed (X-K5): the estimates of a block come out `lag` samples after they were
 measured. A gap in first_index (a lost block on a best-effort topic) restarts the filter from its prior and is
 counted. Bearing life accumulates over everything estimated (X-L3..X-L5).
@@ -9,6 +10,7 @@ counted. Bearing life accumulates over everything estimated (X-L3..X-L5).
 
 from __future__ import annotations
 
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,7 +20,7 @@ from roadheader_twin.blocks import SensorBlock
 from roadheader_twin.channels import SensorChannel, sensor_channels
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.errors import ConfigError
-from roadheader_twin.estimation.kalman import Estimator, SteadyFilter, steady_filter
+from roadheader_twin.estimation.kalman import Estimator, SteadyFilter, steady_filter, warm_up_kernels
 from roadheader_twin.estimation.life import (
     BEARING_NAMES,
     LIFE_EXPONENT,
@@ -26,7 +28,7 @@ from roadheader_twin.estimation.life import (
     dynamic_load_rating,
     life_at,
 )
-from roadheader_twin.estimation.offline import NOISE_FRACTION, default_tuning
+from roadheader_twin.estimation.offline import NOISE_FRACTION, default_tuning, force_prior
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
 from roadheader_twin.model.rotor import build_rotor
 
@@ -63,18 +65,24 @@ class OnlineEstimator:
     """SensorBlocks in, EstimateBlocks out (see the module docstring)."""
 
     def __init__(self, config: TwinConfig, names: tuple[str, ...], sample_rate: float, lag: int = 256,
-                 tune_s: float = 1.0, noise_fraction: float = NOISE_FRACTION) -> None:
+                 tune_s: float = 1.0, noise_fraction: float = NOISE_FRACTION, background: bool = False) -> None:
+        """background: solve the tuning in a worker thread while blocks are buffered (the node: a stall there
+        would drop blocks of a best-effort stream); False: in feed(), deterministic block boundaries."""
         self.config = config
         self.names = names
         self.sample_rate = sample_rate
         self.lag = lag
         self.noise_fraction = noise_fraction
         self.model: LinearModel = build_linear_model(build_rotor(config), model_channels(config, names), sample_rate)
+        self.prior = force_prior(config, sample_rate)  # the slow part of the tuning (~1-2 s), before the stream
+        warm_up_kernels()
         self.tune_samples = max(int(tune_s * sample_rate), 64)
         self.steady: SteadyFilter | None = None
         self._estimator: Estimator | None = None
         self._buffer: list[FloatArray] = []
-        self._buffered_first = -1
+        self.background = background
+        self._pool = ThreadPoolExecutor(max_workers=1) if background else None
+        self._pending: Future[SteadyFilter] | None = None
         self._next_in = -1  # first_index expected next
         self._next_out = 0  # first_index of the next estimate
         self._offset = np.zeros(len(names))
@@ -91,16 +99,36 @@ class OnlineEstimator:
             raise ConfigError(f"the acceleration stream has no channel {', '.join(missing)} ({', '.join(index)})")
         return np.column_stack([block.data[index.index(n)] for n in self.names])
 
+    def _solve(self, first: FloatArray) -> SteadyFilter:
+        """The filter tuned on the first samples (X-K7): one Riccati and one Lyapunov solution."""
+        tuning = default_tuning(self.config, first, self.sample_rate, self.noise_fraction, self.prior)
+        return steady_filter(self.model, tuning)
+
+    def _start_filter(self, steady: SteadyFilter) -> list[EstimateBlock]:
+        """Take the solved filter and estimate the buffered samples."""
+        self.steady = steady
+        self._pending = None
+        self._estimator = Estimator(steady, self.lag)
+        if not self._buffer:
+            return []
+        y = np.concatenate(self._buffer)
+        self._buffer = []
+        states = self._estimator.feed(y - self._offset)
+        return [self._block(states)] if len(states) else []
+
     def feed(self, block: SensorBlock) -> list[EstimateBlock]:
         """Estimate a block; returns the estimates that became available (empty while tuning)."""
         if len(block) == 0:
             return []
         y = self._rows(block)
         out: list[EstimateBlock] = []
-        if self._next_in >= 0 and block.first_index != self._next_in:
+        if self._next_in >= 0 and block.first_index != self._next_in:  # a lost block: restart the filter
             self.lost_samples += max(block.first_index - self._next_in, 0)
             self.restarts += 1
+            if self._pending is not None:
+                out.extend(self._start_filter(self._pending.result()))
             out.extend(self.flush())
+            self._buffer = []
             self._estimator = Estimator(self.steady, self.lag) if self.steady is not None else None
             self._next_out = block.first_index
         if self._next_in < 0:
@@ -108,15 +136,18 @@ class OnlineEstimator:
         self._next_in = block.first_index + len(block)
         if self.steady is None:
             self._buffer.append(y)
-            if sum(len(b) for b in self._buffer) < self.tune_samples:
+            if self._pending is None:
+                if sum(len(b) for b in self._buffer) < self.tune_samples:
+                    return out
+                first = np.concatenate(self._buffer)
+                self._offset = first.mean(axis=0)
+                if self._pool is None:
+                    return out + self._start_filter(self._solve(first))
+                self._pending = self._pool.submit(self._solve, first)  # LAPACK releases the GIL: blocks keep coming
                 return out
-            first = np.concatenate(self._buffer)
-            self._buffer = []
-            self._offset = first.mean(axis=0)
-            self.steady = steady_filter(self.model, default_tuning(self.config, first, self.sample_rate,
-                                                                   self.noise_fraction))
-            self._estimator = Estimator(self.steady, self.lag)
-            y = first
+            if not self._pending.done():
+                return out
+            return out + self._start_filter(self._pending.result())
         assert self._estimator is not None
         states = self._estimator.feed(y - self._offset)
         if len(states):
@@ -125,7 +156,14 @@ class OnlineEstimator:
 
     def flush(self) -> list[EstimateBlock]:
         """Smooth and return everything still held (end of the stream)."""
+        if self._pending is not None:
+            out = self._start_filter(self._pending.result())
+            return out + self.flush()
         if self._estimator is None:
+            if self._buffer and self._next_in >= 0:  # a stream shorter than the tuning: tune on what there is
+                first = np.concatenate(self._buffer)
+                self._offset = first.mean(axis=0)
+                return self._start_filter(self._solve(first)) + self.flush()
             return []
         states = self._estimator.finish()
         return [self._block(states)] if len(states) else []

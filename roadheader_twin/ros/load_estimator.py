@@ -2,7 +2,8 @@
 life (docs/estimation.md).
 
 Topics (relative names, in the node's namespace, /roadheader unless remapped with `-r __ns:=/other`):
-in `acceleration` (AccelerationBlock: the machine's or the twin's), best effort unless `reliable_input`;
+in `acceleration` (AccelerationBlock: the machine's or the twin's), best effort with a 64-block reader history
+unless `reliable_input`;
 out `estimated_load` (LoadEstimate, one per estimated block, with the std and the 3 x 3 covariance),
 `estimated_load/wrench` (WrenchStamped of each block's last estimate: force x, y and torque z),
 `estimated_bearing_load` (BearingLoadEstimate) and `bearing_life` (BearingLife, every `life_period_s` of
@@ -23,7 +24,7 @@ import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
 
 from roadheader_twin import topics
@@ -46,7 +47,9 @@ ESTIMATOR_PARAMS: dict[str, tuple[Any, str]] = {
     "lag_samples": (256, "fixed lag of the smoother in samples (0: the filter alone)"),
     "noise_fraction": (0.02, "measurement noise std per channel as a fraction of its RMS over the first second"),
     "life_period_s": (1.0, "s of sim time between two bearing_life messages"),
-    "reliable_input": (False, "subscribe reliable (lock-step runs, tests); default best effort"),
+    "reliable_input": (False, "subscribe reliable (lock-step runs, tests); default best effort, keep last 64"),
+    "background_tuning": (True, "solve the tuning in a worker thread while blocks are buffered (false: in line, "
+                                "deterministic message boundaries)"),
 }
 
 
@@ -98,8 +101,8 @@ class LoadEstimatorNode(Node):
         lag = self.values["lag_samples"]
         if isinstance(lag, bool) or not isinstance(lag, int) or lag < 0:
             raise ConfigError(f"parameter lag_samples = {lag!r}: expected a whole number >= 0")
-        self.estimator: OnlineEstimator | None = None
         self.lag = int(lag)
+        self.estimator: OnlineEstimator | None = self._new_estimator(self.settings.config.sensor.sample_rate)
         self.exit_code = 0
         self.done = False
         self.interrupted = False
@@ -108,14 +111,25 @@ class LoadEstimatorNode(Node):
         self.pub_wrench = self.create_publisher(WrenchStamped, ESTIMATED_WRENCH, out_qos)
         self.pub_bearing = self.create_publisher(BearingLoadEstimate, ESTIMATED_BEARING_LOAD, out_qos)
         self.pub_life = self.create_publisher(BearingLife, BEARING_LIFE, out_qos)
-        in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
+        # best effort (never holds the twin back) with a deep reader history: 64 blocks = 4 s at 16 Hz, so a
+        # process starved for a moment on a loaded machine loses nothing (the sensor-data profile keeps 5)
+        in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else QoSProfile(
+            depth=64, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
         self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
         self.counts = {ESTIMATED_LOAD: 0, ESTIMATED_WRENCH: 0, ESTIMATED_BEARING_LOAD: 0, BEARING_LIFE: 0}
         self.blocks = 0
+        self.totals = (0, 0, 0)  # lost samples, restarts, estimated samples of finished runs
         self.next_life_s = 0.0
         self.cpu_s: list[float] = []
+        self.feed_s: list[float] = []  # wall time per block
         self.get_logger().info(f"estimating from {', '.join(self.channels)} of "
                                f"{self.resolve_topic_name(ACCELERATION)} -> {self.resolve_topic_name(ESTIMATED_LOAD)}")
+
+    def _new_estimator(self, sample_rate: float) -> OnlineEstimator:
+        """The model is built here, before the first block (~10 s), not while blocks arrive."""
+        return OnlineEstimator(self.settings.config, tuple(self.channels), sample_rate, self.lag,
+                               noise_fraction=float(self.values["noise_fraction"]),
+                               background=bool(self.values["background_tuning"]))
 
     def _on_acceleration(self, msg: AccelerationBlock) -> None:
         t0 = time.thread_time()
@@ -125,13 +139,19 @@ class LoadEstimatorNode(Node):
                 for out in self.estimator.flush():
                     self._publish(out)
                 self._publish_life(force=True)
-            self.estimator = None
+                self.totals = self.estimator.lost_samples, self.estimator.restarts, self.estimator.estimated_samples
+                self.estimator = None
             return
         if self.estimator is None or self.estimator.sample_rate != block.sample_rate:
-            self.estimator = OnlineEstimator(self.settings.config, tuple(self.channels), block.sample_rate, self.lag,
-                                             noise_fraction=float(self.values["noise_fraction"]))
+            self.estimator = self._new_estimator(block.sample_rate)
+        lost = self.estimator.lost_samples
+        t_feed = time.perf_counter()
         for out in self.estimator.feed(block):
             self._publish(out)
+        if self.estimator.lost_samples > lost:
+            self.get_logger().warning(f"{self.estimator.lost_samples - lost} samples lost before index "
+                                      f"{block.first_index}: the filter restarts from its prior")
+        self.feed_s.append(time.perf_counter() - t_feed)
         self.blocks += 1
         self._publish_life()
         self.cpu_s.append(time.thread_time() - t0)
@@ -167,12 +187,16 @@ class LoadEstimatorNode(Node):
         """Blocks in, lost samples, messages out, CPU time per block (ms)."""
         cpu = np.asarray(self.cpu_s) * 1e3
         est = self.estimator
+        lost, restarts, samples = self.totals
+        if est is not None:
+            lost, restarts, samples = lost + est.lost_samples, restarts + est.restarts, samples + est.estimated_samples
         return {
-            "node": self.get_name(), "blocks": self.blocks, "lost_samples": est.lost_samples if est else 0,
-            "restarts": est.restarts if est else 0,
+            "node": self.get_name(), "blocks": self.blocks, "lost_samples": lost, "restarts": restarts,
+            "estimated_samples": samples,
             "published": {self.resolve_topic_name(t): n for t, n in self.counts.items()},
             "cpu_ms_per_block": {"median": float(np.median(cpu)) if cpu.size else None,
                                  "p95": float(np.percentile(cpu, 95)) if cpu.size else None},
+            "wall_ms_per_block_max": float(np.max(self.feed_s) * 1e3) if self.feed_s else None,
         }
 
     def write_summary(self) -> None:

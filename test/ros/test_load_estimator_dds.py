@@ -93,7 +93,8 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     blocks: list[SensorBlock] = run(config, 41, 2.5).sensor
     domain = dds_helpers.private_domain_id()
     out = tmp_path_factory.mktemp("estimator")
-    params = {"reliable_input": True, "overrides": str(OVERRIDES), "summary_file": str(out / "est.json")}
+    params = {"reliable_input": True, "background_tuning": False, "overrides": str(OVERRIDES),
+              "summary_file": str(out / "est.json")}
     proc = dds_helpers.spawn_node_process(pipeline_helpers.node_args("load_estimator", params),
                                           pipeline_helpers.node_env(domain))
     peer = Peer(domain)
@@ -141,3 +142,46 @@ def test_estimates_equal_the_core_and_none_is_lost(session: dict[str, Any]) -> N
     assert lives and list(lives[-1].bearing) == ["b1", "b2"] and all(v > 0 for v in lives[-1].l10_h)
     summary = json.loads(session["summary"].read_text())
     assert summary["lost_samples"] == 0 and summary["restarts"] == 0
+
+
+@pytest.fixture(scope="module")
+def paced(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """A paced three-node twin (shell enabled, 4 s) with the load_estimator on its best-effort acceleration."""
+    domain = dds_helpers.private_domain_id()
+    out = tmp_path_factory.mktemp("paced")
+    overrides = "['shell.enabled=true']"
+    estimator = dds_helpers.spawn_node_process(
+        pipeline_helpers.node_args("load_estimator", {"overrides": overrides, "summary_file": str(out / "est.json")}),
+        pipeline_helpers.node_env(domain))
+    try:
+        with pipeline_helpers.collector(domain, list(pipeline_helpers.TOPIC_TYPES), fast=False) as c:
+            # the estimator builds its model first, then subscribes: wait for it before the twin starts
+            dds_helpers.wait_until(lambda: c.node.count_subscribers("/roadheader/acceleration") >= 2, 180,
+                                   "the load_estimator's subscription")
+            time.sleep(1.0)
+            params = {"mode": "paced", "duration": 4.0, "seed": 5, "extra_subscribers": 1, "wait_timeout": 60.0,
+                      "overrides": overrides}
+            results = pipeline_helpers.run_pipeline(domain, params, out, timeout=180)
+            time.sleep(2.0)  # the estimator's last blocks
+            with c._lock:
+                blocks = [m for _, m in c.messages["/roadheader/acceleration"]]
+    finally:
+        output = dds_helpers.stop_process_group(estimator)
+    markers = sum(1 for m in blocks if m.samples_per_channel == 0)
+    return {"results": results, "published": len(blocks), "markers": markers,
+            "samples_sent": sum(m.samples_per_channel for m in blocks),
+            "summary": json.loads((out / "est.json").read_text()), "output": output}
+
+
+def test_keeps_pace_with_a_paced_twin(paced: dict[str, Any]) -> None:
+    """Every AccelerationBlock the paced twin published (the collector's count, end-of-run markers aside) is
+    estimated - none lost, no restart - each in well under a block period (62.5 ms) of CPU time. Whether the
+    paced twin itself completes on a loaded machine is test_pipeline_dds's concern, not this one's."""
+    summary = paced["summary"]
+    blocks_sent = paced["published"] - paced["markers"]
+    if blocks_sent < 8:
+        pytest.skip(f"the paced twin published only {blocks_sent} blocks on this machine: {paced['results']}")
+    assert summary["lost_samples"] == 0 and summary["restarts"] == 0, (summary, paced["output"][-3000:])
+    assert summary["blocks"] == blocks_sent, (summary, paced["published"], paced["output"][-3000:])
+    assert summary["estimated_samples"] == paced["samples_sent"], summary
+    assert summary["cpu_ms_per_block"]["p95"] < 62.5 / 2
