@@ -147,7 +147,7 @@ def cmd_estimate(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the estimate subcommand."""
     from roadheader_twin.commands.compare import channel_map
-    from roadheader_twin.estimation.offline import DEFAULT_CHANNELS, NOISE_FRACTION
+    from roadheader_twin.estimation.defaults import DEFAULT_CHANNELS, NOISE_FRACTION
 
     parser = sub.add_parser("estimate", help="head loads, bearing forces and life from measured accelerations")
     parser.add_argument("src", help="simulate folder, bag directory, folder with bag/, or a measurement file")

@@ -17,6 +17,7 @@ import numpy.typing as npt
 from roadheader_twin.channels import Channel, SensorChannel, sensor_channels
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.errors import ArgumentError
+from roadheader_twin.estimation.defaults import NOISE_FRACTION
 from roadheader_twin.estimation.kalman import SteadyFilter, Tuning, smooth_record, steady_filter
 from roadheader_twin.estimation.life import BearingLife, bearing_lives, dynamic_load_rating
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
@@ -25,8 +26,6 @@ from roadheader_twin.model.rotor import build_rotor
 
 FloatArray = npt.NDArray[np.float64]
 
-DEFAULT_CHANNELS = ("shell.ax", "shell.ay")
-NOISE_FRACTION = 0.02  # measurement noise std assumed per channel, as a fraction of its RMS (X-K7)
 PRIOR_SECONDS = 4.0  # s of the twin's load model the force prior is taken from (X-K6)
 VALIDATION_BAND = (0.5, 50.0)  # Hz
 SETTLE_S = 1.0  # s left out of the validation at each end: the filter's start and the smoother's end

@@ -20,6 +20,7 @@ from roadheader_twin.blocks import SensorBlock
 from roadheader_twin.channels import SensorChannel, sensor_channels
 from roadheader_twin.config import TwinConfig
 from roadheader_twin.errors import ConfigError
+from roadheader_twin.estimation.defaults import NOISE_FRACTION
 from roadheader_twin.estimation.kalman import Estimator, SteadyFilter, steady_filter, warm_up_kernels
 from roadheader_twin.estimation.life import (
     BEARING_NAMES,
@@ -28,7 +29,7 @@ from roadheader_twin.estimation.life import (
     dynamic_load_rating,
     life_at,
 )
-from roadheader_twin.estimation.offline import NOISE_FRACTION, default_tuning, force_prior
+from roadheader_twin.estimation.offline import default_tuning, force_prior
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
 from roadheader_twin.model.rotor import build_rotor
 
