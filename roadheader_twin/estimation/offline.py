@@ -141,13 +141,21 @@ def estimate_states(prepared: Prepared, y: FloatArray, t: FloatArray, config: Tw
     bearing_cov = model.bearing_map @ steady.p_smooth[:n_x, :n_x] @ model.bearing_map.T
     n = y.shape[0]
     ratings = (dynamic_load_rating(config.bearings.b1), dynamic_load_rating(config.bearings.b2))
-    life = bearing_lives(bearing, ratings, config.drive.speed_rpm, n * model.dt)
+    settled = settled_slice(n, 1.0 / model.dt)  # the filter's start-up would count as load (X-L3)
+    life = bearing_lives(bearing[settled], ratings, config.drive.speed_rpm, n * model.dt)
     force_std = np.sqrt(np.maximum(np.diag(force_cov), 0.0))
     return Estimate(
         t=t, force=force, force_std=np.tile(force_std, (n, 1)), bearing_force=bearing,
         bearing_force_std=np.tile(np.sqrt(np.maximum(np.diag(bearing_cov), 0.0)), (n, 1)),
         channels=channels, life=life, speed_rpm=config.drive.speed_rpm,
     )
+
+
+def settled_slice(n: int, sample_rate: float) -> slice:
+    """The samples after the filter's start-up (SETTLE_S, in records longer than 2 SETTLE_S) and before the
+    smoother's end (SETTLE_S, in records longer than 4 SETTLE_S)."""
+    edge = int(SETTLE_S * sample_rate)
+    return slice(edge if n > 2 * edge else 0, n - edge if n > 4 * edge else n)
 
 
 def band(x: FloatArray, sample_rate: float, low: float, high: float) -> FloatArray:
@@ -164,11 +172,9 @@ def validation(estimate: Estimate, true_force: FloatArray, true_bearing: FloatAr
     true band RMS; per bearing-force component the RMS ratio - 1 (total force) and the band correlation; the
     L10 consumption from the estimated forces against the one from the true forces."""
     low, high = VALIDATION_BAND
-    n = len(estimate.t)
-    edge = int(SETTLE_S * sample_rate) if n > 4 * SETTLE_S * sample_rate else 0
-    keep = slice(edge, n - edge)
+    keep = settled_slice(len(estimate.t), sample_rate)
     est, true = band(estimate.force[keep], sample_rate, low, high), band(true_force[keep], sample_rate, low, high)
-    out: dict[str, Any] = {"band_hz": [low, high], "settle_s": edge / sample_rate, "force": {},
+    out: dict[str, Any] = {"band_hz": [low, high], "settle_s": (keep.start or 0) / sample_rate, "force": {},
                            "bearing_force": {}, "life": {}}
     for j, name in enumerate(("Fx", "Fy", "M")):
         true_rms = float(np.sqrt(np.mean(true[:, j] ** 2)))

@@ -29,7 +29,7 @@ from roadheader_twin.estimation.life import (
     dynamic_load_rating,
     life_at,
 )
-from roadheader_twin.estimation.offline import default_tuning, force_prior
+from roadheader_twin.estimation.offline import SETTLE_S, default_tuning, force_prior
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
 from roadheader_twin.model.rotor import build_rotor
 
@@ -90,7 +90,9 @@ class OnlineEstimator:
         self.lost_samples = 0
         self.restarts = 0
         self.ratings = (dynamic_load_rating(config.bearings.b1), dynamic_load_rating(config.bearings.b2))
-        self._life_sum = np.zeros(2)  # sum of P^p per bearing
+        self._life_sum = np.zeros(2)  # sum of P^p per bearing, over the settled samples
+        self._life_samples = 0
+        self._life_from = 0  # first sample index counted in the life: 1 s after each (re)start
         self.estimated_samples = 0
 
     def _rows(self, block: SensorBlock) -> FloatArray:
@@ -132,8 +134,10 @@ class OnlineEstimator:
             self._buffer = []
             self._estimator = Estimator(self.steady, self.lag) if self.steady is not None else None
             self._next_out = block.first_index
+            self._life_from = block.first_index + int(SETTLE_S * self.sample_rate)
         if self._next_in < 0:
             self._next_out = block.first_index
+            self._life_from = block.first_index + int(SETTLE_S * self.sample_rate)
         self._next_in = block.first_index + len(block)
         if self.steady is None:
             self._buffer.append(y)
@@ -178,9 +182,11 @@ class OnlineEstimator:
         n_x = steady.n_x
         bearing = states[:, :n_x] @ model.bearing_map.T + model.mean_bearing_force()
         bearing_cov = model.bearing_map @ p[:n_x, :n_x] @ model.bearing_map.T
+        settled = slice(max(self._life_from - self._next_out, 0), len(states))  # not the start-up (X-L3)
         for b in range(2):
-            radial = np.hypot(bearing[:, 2 * b], bearing[:, 2 * b + 1])
+            radial = np.hypot(bearing[settled, 2 * b], bearing[settled, 2 * b + 1])
             self._life_sum[b] += float(np.sum(radial**LIFE_EXPONENT))
+        self._life_samples += max(len(states) - (settled.start or 0), 0)
         self.estimated_samples += len(states)
         block = EstimateBlock(self._next_out, self.sample_rate, force, np.sqrt(np.maximum(np.diag(cov), 0.0)), cov,
                               bearing, np.sqrt(np.maximum(np.diag(bearing_cov), 0.0)))
@@ -189,7 +195,7 @@ class OnlineEstimator:
 
     def life(self) -> tuple[BearingLife, ...]:
         """Both bearings' life figures over everything estimated so far (X-L3..X-L5)."""
-        n = max(self.estimated_samples, 1)
+        n = max(self._life_samples, 1)
         duration = self.estimated_samples / self.sample_rate
         return tuple(
             life_at(name, self.ratings[b], float((self._life_sum[b] / n) ** (1.0 / LIFE_EXPONENT)),
