@@ -12,4 +12,5 @@ COMMAND_MODULES = (
     "roadheader_twin.commands.calibrate",
     "roadheader_twin.commands.telemetry",
     "roadheader_twin.commands.baseline",
+    "roadheader_twin.commands.estimate",
 )

@@ -77,7 +77,7 @@ NODES: tuple[NodeEntry, ...] = (
         _names(
             "window_s velocity_band_hz band_edges_hz order_window_s rotation_orders mesh_sidebands "
             "spectrum_period_s spectrum_record_s zone_table alert_mm_s trip_mm_s deadband min_duration_s latching "
-            "stale_after_s diagnostic_period_s reliable_input"
+            "stale_after_s diagnostic_period_s reliable_input baseline"
         ),
     ),
     NodeEntry(
@@ -120,6 +120,12 @@ NODES: tuple[NodeEntry, ...] = (
             "baseline pairs twin_condition machine_condition deadband min_duration_s stale_after_s "
             "diagnostic_period_s reliable_input"
         ),
+    ),
+    NodeEntry(
+        "load_estimator",
+        "tool",
+        "AccelerationBlock -> LoadEstimate, WrenchStamped, BearingLoadEstimate, BearingLife",
+        _names("channels lag_samples noise_fraction life_period_s reliable_input background_tuning"),
     ),
 )
 
