@@ -109,7 +109,7 @@ SPECS: tuple[TopicSpec, ...] = (
               "one event per request (applied or refused), stamped in sim time"),
     TopicSpec("estimated_load", f"{MSG_PACKAGE}/msg/LoadEstimate", "block", "load_estimator",
               "one per AccelerationBlock: head force with its covariance"),
-    TopicSpec("estimated_load/wrench", "geometry_msgs/msg/WrenchStamped", "mirror", "load_estimator",
+    TopicSpec("estimated_load/wrench", "geometry_msgs/msg/WrenchStamped", "block", "load_estimator",
               "the estimated head force as a wrench, with each estimate"),
     TopicSpec("estimated_bearing_load", f"{MSG_PACKAGE}/msg/BearingLoadEstimate", "block", "load_estimator",
               "one per AccelerationBlock: bearing forces with their covariance"),

@@ -38,10 +38,11 @@ from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.params import declare_settings
 
 NAME = "load_estimator"
-NAMESPACE = topics.ACCELERATION.rsplit("/", 1)[0]  # "/roadheader"
-ACCELERATION = "acceleration"
-ESTIMATED_LOAD, ESTIMATED_WRENCH = "estimated_load", "estimated_load/wrench"
-ESTIMATED_BEARING_LOAD, BEARING_LIFE = "estimated_bearing_load", "bearing_life"
+NAMESPACE = topics.NAMESPACE
+# relative names (topics.SPECS): the node watches and publishes in its own namespace
+ACCELERATION, ESTIMATED_LOAD, ESTIMATED_WRENCH, ESTIMATED_BEARING_LOAD, BEARING_LIFE = (
+    topics.relative(t) for t in (topics.ACCELERATION, topics.ESTIMATED_LOAD, topics.ESTIMATED_LOAD_WRENCH,
+                                 topics.ESTIMATED_BEARING_LOAD, topics.BEARING_LIFE))
 ESTIMATOR_PARAMS: dict[str, tuple[Any, str]] = {
     "channels": (["shell.ax", "shell.ay"], "measured channels the estimate uses (sensor point names)"),
     "lag_samples": (256, "fixed lag of the smoother in samples (0: the filter alone)"),
@@ -106,11 +107,14 @@ class LoadEstimatorNode(Node):
         self.exit_code = 0
         self.done = False
         self.interrupted = False
-        out_qos = qos.profile("block", self.settings.fast)
-        self.pub_load = self.create_publisher(LoadEstimate, ESTIMATED_LOAD, out_qos)
-        self.pub_wrench = self.create_publisher(WrenchStamped, ESTIMATED_WRENCH, out_qos)
-        self.pub_bearing = self.create_publisher(BearingLoadEstimate, ESTIMATED_BEARING_LOAD, out_qos)
-        self.pub_life = self.create_publisher(BearingLife, BEARING_LIFE, out_qos)
+        fast = self.settings.fast
+        self.pub_load = self.create_publisher(
+            LoadEstimate, ESTIMATED_LOAD, qos.topic_profile(topics.ESTIMATED_LOAD, fast))
+        self.pub_wrench = self.create_publisher(
+            WrenchStamped, ESTIMATED_WRENCH, qos.topic_profile(topics.ESTIMATED_LOAD_WRENCH, fast))
+        self.pub_bearing = self.create_publisher(
+            BearingLoadEstimate, ESTIMATED_BEARING_LOAD, qos.topic_profile(topics.ESTIMATED_BEARING_LOAD, fast))
+        self.pub_life = self.create_publisher(BearingLife, BEARING_LIFE, qos.topic_profile(topics.BEARING_LIFE, fast))
         # best effort (never holds the twin back) with a deep reader history: 64 blocks = 4 s at 16 Hz, so a
         # process starved for a moment on a loaded machine loses nothing (the sensor-data profile keeps 5)
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else QoSProfile(
