@@ -79,3 +79,13 @@ def test_out_of_sample_the_shell_rms_stays_within_the_tolerance_of_table_2() -> 
     for c in table2_check(CONDITION, range(101, 105), 20.0):
         bound = math.log1p(RMS_TOL) + 3 * c.sem_ln_rms
         assert abs(math.log(c.rms / c.paper_rms)) < bound, (c, bound)
+
+
+def test_the_run_condition_carries_the_provenance_into_the_comparison() -> None:
+    """compare's RunCondition (stats.json `provenance`, the report's "How this condition was made")."""
+    from roadheader_twin.analysis.condition import RunCondition
+
+    paper = RunCondition.from_config(load_config(CONDITION), with_modes=False)
+    assert paper.provenance is not None and paper.provenance["file"] == "config/fp6_paper.yaml"
+    assert paper.name == CONDITION and "provenance" not in paper.describe()  # its own stats.json key
+    assert RunCondition.from_config(load_config("fp6"), with_modes=False).provenance is None
