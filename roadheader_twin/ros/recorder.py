@@ -390,7 +390,9 @@ def spin_recorder(
             drain_until = time.monotonic() + node.options.drain_timeout_s
             while not signals.terminated and time.monotonic() < drain_until and not node.producers_left():
                 executor.spin_once(timeout_sec=0.05)
-            drain_backlog(executor, node, signals, BACKLOG_LIMIT_S)
+            # the backlog of producers that are gone is finite; live ones (`record` of a running system) would
+            # keep the drain going, so then only what is already queued, as before
+            drain_backlog(executor, node, signals, BACKLOG_LIMIT_S if node.producers_left() else DRAIN_QUIET_S)
     except ExternalShutdownException:
         pass
     finally:
