@@ -16,7 +16,9 @@ summary.json), a bag's custom_data["roadheader_twin.config"] (written by simulat
 config_file), or a config.yaml next to the bag (DIR/config.yaml, DIR/logs/config.yaml); it becomes an
 analysis.condition.RunCondition (speed, mesh teeth, bearings, modes, warm-up, where it came from), so the
 report labels peaks at the run's own lines. A bag without any configuration is analysed as the default fp6.
-A damaged folder (truncated npz, missing array, bad summary.json or config.yaml) is one DataFormatError.
+A damaged folder (truncated npz, missing array, bad summary.json or config.yaml) is one DataFormatError; so is
+a run that is no record to analyse (`check_record`): a simulate folder whose summary.json says the run diverged,
+channels holding NaN or inf, or fewer than MIN_ANALYSED_SAMPLES (64) samples after the warm-up.
 """
 
 from __future__ import annotations
