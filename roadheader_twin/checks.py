@@ -184,3 +184,17 @@ def check_run_size(config: TwinConfig, duration: float, option: str = "--duratio
     elif processes is not None:
         check_memory(processes * (WORKER_BYTES + one), f"{processes} workers with {option} {duration:g}",
                      "use fewer --workers or a shorter --duration")
+
+
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
+
+
+def scheduler_problem(text: str) -> str | None:
+    """Why `text` is not SCHEME://HOST:PORT of a Dask scheduler (tcp, tls, ws, wss; port 1-65535), or None."""
+    scheme, sep, rest = text.strip().partition("://")
+    host, colon, port = rest.rpartition(":")
+    if not sep or scheme not in SCHEDULER_SCHEMES or not colon or not host or not port.isdigit() \
+            or not 1 <= int(port) <= 65535 or any(c.isspace() or c in "/?#" for c in host):
+        return (f"expected the address of a running Dask scheduler, {'|'.join(SCHEDULER_SCHEMES)}://HOST:PORT "
+                f"(e.g. tcp://10.0.0.5:8786), got {text!r}")
+    return None

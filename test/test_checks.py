@@ -155,3 +155,20 @@ def test_the_memory_estimate_bounds_a_real_run() -> None:
         tracemalloc.stop()
     estimate = run_memory_bytes(config, duration)
     assert peak < estimate < 4.0 * peak, (peak, estimate)
+
+
+@pytest.mark.parametrize("address", ["garbage", "", " ", "inproc://nothing", "tcp://host:99999", "tcp://:8786",
+                                     "tcp://a b:8786", "http://host:8786"])
+def test_a_malformed_scheduler_is_refused_by_the_engine_itself(address: str) -> None:
+    """The Python API (sweep.api.evaluate, calibrate) refuses it before distributed parses it."""
+    from roadheader_twin.sweep.engine import EngineError, SweepEngine
+
+    with pytest.raises(EngineError, match="expected the address of a running Dask scheduler"):
+        SweepEngine(scheduler=address)
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:8786", "tls://scheduler.lan:8786", "tcp://[::1]:8786"])
+def test_well_formed_scheduler_addresses(address: str) -> None:
+    from roadheader_twin.checks import scheduler_problem
+
+    assert scheduler_problem(address) is None

@@ -20,6 +20,7 @@ from roadheader_twin.checks import (
     check_run_size,
     prepare_out_dir,
     probe,
+    scheduler_problem,
 )
 
 __all__ = [  # the checks live in roadheader_twin.checks; the commands take them from here with the argparse types
@@ -134,18 +135,11 @@ def bounded_int(low: int, high: int, what: str = "") -> Callable[[str], int]:
     return parse
 
 
-SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
-
-
 def scheduler_address(text: str) -> str:
-    """argparse type of --scheduler: SCHEME://HOST:PORT of a running Dask scheduler (tcp, tls, ws, wss)."""
-    scheme, sep, rest = text.strip().partition("://")
-    host, colon, port = rest.rpartition(":")
-    if not sep or scheme not in SCHEDULER_SCHEMES or not colon or not host or not port.isdigit() \
-            or not 1 <= int(port) <= 65535 or any(c.isspace() or c in "/?#" for c in host):
-        raise argparse.ArgumentTypeError(
-            f"expected the address of a running Dask scheduler, {'|'.join(SCHEDULER_SCHEMES)}://HOST:PORT "
-            f"(e.g. tcp://10.0.0.5:8786), got {text!r}")
+    """argparse type of --scheduler: SCHEME://HOST:PORT of a running Dask scheduler (checks.scheduler_problem)."""
+    problem = scheduler_problem(text)
+    if problem is not None:
+        raise argparse.ArgumentTypeError(problem)
     return text.strip()
 
 

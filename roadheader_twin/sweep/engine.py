@@ -24,6 +24,7 @@ from typing import Any
 from distributed import Client, LocalCluster, as_completed
 from distributed.scheduler import KilledWorker
 
+from roadheader_twin.checks import scheduler_problem
 from roadheader_twin.errors import TwinError
 from roadheader_twin.sweep.design import RunSpec, SweepSettings
 from roadheader_twin.sweep.task import CompileKernels, Row, empty_row, evaluate_run
@@ -65,6 +66,9 @@ class SweepEngine:
             raise EngineError("--workers and --scheduler exclude each other (the scheduler's workers run it)")
         if workers is not None and workers < 1:
             raise EngineError(f"--workers {workers}: expected at least 1")
+        problem = None if scheduler is None else scheduler_problem(scheduler)
+        if problem is not None:  # before distributed parses it (a ValueError, and a client that hangs at exit)
+            raise EngineError(f"--scheduler: {problem}")
         self.workers = workers
         self.scheduler = scheduler
         self.dashboard = dashboard
