@@ -27,7 +27,9 @@ without a stamp use the node clock (sim time with use_sim_time:=true). log_time:
 message at its wall-clock receive time instead (ros2 bag record's convention). The MCAP publish time is
 always the wall-clock receive time (DDS reception timestamp) in ns.
 
-Readiness: once subscribed to every expected topic, the node writes `<out_dir>/.recorder_ready` (JSON: pid,
+Readiness: the expected topics are TWIN_TOPICS (topics.SPECS) and one Imu per sensor point of the run's
+configuration (config_file, else the fp6 condition: `imu_points`), so an added point or the shell's points are
+waited for too. Once subscribed to every expected topic, the node writes `<out_dir>/.recorder_ready` (JSON: pid,
 topics) and logs "recorder ready: ...". A supervisor starts the producers after that. SIGINT keeps recording
 until no publisher is left on the recorded topics (the producers have sent their end-of-run markers and
 gone) or drain_timeout_s has passed; SIGTERM stops at once. Either way the bag is closed (complete: summary,
