@@ -294,7 +294,8 @@ class BlockStage(TwinNode):
         if not self._subscribed and self.outputs_ready():
             self._subscribed = True
             subscription = self.create_subscription(
-                self._input_type, topics.relative(self.input_topic), self._on_message, qos.profile("block", self.fast)
+                self._input_type, topics.relative(self.input_topic), self._on_message,
+                qos.topic_profile(self.input_topic, self.fast),
             )
             self.handshake.watch(subscription)
 

@@ -58,7 +58,8 @@ class LoadGeneratorNode(TwinNode):
         self.add_output(topics.CUTTING_LOAD_WRENCH)
         if self.fast:  # flow control: count the rotor's answers without deserialising them
             answers = self.create_subscription(
-                RotorState, topics.relative(topics.ROTOR_STATE), self._on_state, qos.profile("block", True), raw=True
+                RotorState, topics.relative(topics.ROTOR_STATE), self._on_state,
+                qos.topic_profile(topics.ROTOR_STATE, True), raw=True,
             )
             self.handshake.watch(answers)  # the rotor waits for this reader too
         self.create_timer(POLL_S, self.pump, clock=self.steady)
