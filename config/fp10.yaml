@@ -7,3 +7,4 @@ load:
   k_Y: 1.0               # [A-L3]
   V_Z: 0.6               # [A-L4]
   V_Y: 0.6               # [A-L4]
+  rock_f: 10.0           # Protodyakonov f [S-O2]

@@ -7,3 +7,4 @@ load:
   k_Y: 0.8               # [A-L3]
   V_Z: 0.5               # [A-L4]
   V_Y: 0.5               # [A-L4]
+  rock_f: 6.0            # Protodyakonov f [S-O2]

@@ -69,6 +69,8 @@ def summary(result: SimulationResult) -> dict[str, Any]:
         "analysed_s": analysed,
         "config": result.config.to_dict(),
     }
+    if result.scenario:  # the operating-point changes of the run (S-O6): `simulate --scenario` reads this back
+        out["scenario"] = [step.as_dict() for step in result.scenario]
     if result.diverged is not None:
         out["diverged"] = str(result.diverged)
     return out

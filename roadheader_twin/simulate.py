@@ -8,7 +8,7 @@ DDS run reproduces this driver's numbers exactly. The run simulates warm-up + du
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from roadheader_twin.blocks import LOAD_BLOCK_SAMPLES, LoadBlock, SensorBlock, StateBlock
@@ -19,6 +19,7 @@ from roadheader_twin.model.dofs import dof_set
 from roadheader_twin.model.integrator import RotorDivergedError, RotorIntegrator, concatenate_states
 from roadheader_twin.model.loads import LoadGenerator
 from roadheader_twin.model.rotor import build_rotor
+from roadheader_twin.model.scenario import ScenarioStep, apply_scenario
 from roadheader_twin.model.step_control import resolve_step
 from roadheader_twin.model.warmup import compile_kernels
 from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
@@ -38,6 +39,7 @@ class SimulationResult:
     wall_s: float = 0.0  # s of integration, compilation excluded
     jit_s: float = 0.0  # s of JIT compilation or cache load
     diverged: SimulationDivergedError | None = None
+    scenario: tuple[ScenarioStep, ...] = ()  # the operating-point changes of the run (S-O6)
 
     @property
     def warmup(self) -> float:
@@ -65,8 +67,12 @@ def run(
     duration: float,
     random: bool = True,
     progress: Callable[[float, float], None] | None = None,
+    scenario: Sequence[ScenarioStep] = (),
 ) -> SimulationResult:
     """Simulate warm-up + duration seconds; progress(sim_time, total) is called after every block.
+
+    scenario: operating-point changes during the run (S-O5, S-O6; ConfigError if the model cannot run one);
+    the load generator and the integrator each hold the same changes, as the nodes do.
 
     A diverging run stops at the failing step, in whichever block: the result keeps everything computed
     until then (the initial state at least) and carries the error in `diverged`.
@@ -81,6 +87,9 @@ def run(
     total = config.integrator.warmup + duration
     start = time.perf_counter()  # wall_s covers everything but compilation: load generation included
     generator = LoadGenerator(config, seed, total, random=random)
+    apply_scenario(generator.schedule, scenario)
+    apply_scenario(integrator.schedule, scenario)
+    result.scenario = tuple(scenario)
     while not generator.finished:
         loads = generator.next_block(LOAD_BLOCK_SAMPLES)
         result.loads.append(loads)

@@ -11,7 +11,13 @@ import math
 import os
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from roadheader_twin.errors import PathError
+
+if TYPE_CHECKING:
+    from roadheader_twin.config import TwinConfig
+    from roadheader_twin.model.scenario import Scenario
 
 SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the nodes' seed) are int64
 
@@ -29,6 +35,35 @@ def add_config_options(parser: argparse.ArgumentParser) -> None:
         metavar="KEY=VALUE",
         help="override one configuration value, e.g. load.V_Z=0.4 (repeatable)",
     )
+
+
+def add_scenario_option(parser: argparse.ArgumentParser) -> None:
+    """--scenario: operating-point changes during the run (docs/sync.md)."""
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="YAML list of timed operating points, e.g. [{t: 10, ramp_s: 1, speed_rpm: 27, rock_f: 10}] "
+        "(t: analysed s; default: the condition's scenario: section, if any)",
+    )
+
+
+def run_scenario(args: argparse.Namespace, config: TwinConfig) -> Scenario:
+    """The run's scenario: --scenario FILE, else the condition's `scenario:` section; checked against the
+    configuration before any work (ConfigError, one line)."""
+    from roadheader_twin.config.loading import resolve_condition
+    from roadheader_twin.model.scenario import check_scenario, condition_scenario, read_scenario
+
+    path = getattr(args, "scenario", None)
+    if path is not None:
+        scenario = read_scenario(path)
+        source = f"--scenario {path}"
+    else:
+        scenario = condition_scenario(resolve_condition(args.condition)[1:])
+        source = f"--condition {args.condition}"
+    check_scenario(config, scenario, source)
+    return scenario
 
 
 def positive_float(text: str) -> float:

@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 import json
 
-from roadheader_twin.commands.common import add_config_options, out_path, positive_float, prepare_out_dir, seed
+from roadheader_twin.commands.common import (
+    add_config_options,
+    add_scenario_option,
+    out_path,
+    positive_float,
+    prepare_out_dir,
+    run_scenario,
+    seed,
+)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -17,12 +25,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from roadheader_twin.simulate import run
 
     config = load_config(args.condition, args.overrides)
+    scenario = run_scenario(args, config)
     out = prepare_out_dir(args.out)  # before the run: an unusable --out must not cost the results
     if not args.no_bag and (out / BAG).exists():  # the bag writer never overwrites a bag
         raise PathError(out / BAG, "exists already (an earlier run?): choose another --out, remove it or --no-bag")
     total = config.integrator.warmup + args.duration
     with Progress("simulate", total, enabled=total >= 2.0) as progress:
-        result = run(config, args.seed, args.duration, random=not args.no_random, progress=progress.update)
+        result = run(config, args.seed, args.duration, random=not args.no_random, progress=progress.update,
+                     scenario=scenario)
     data = write_simulation(result, out, bag=not args.no_bag)
     if result.diverged is not None:
         raise result.diverged
@@ -65,6 +75,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the subcommands of this module."""
     simulate = sub.add_parser("simulate", help="offline simulation: time series, summary.json, bag")
     add_config_options(simulate)
+    add_scenario_option(simulate)
     simulate.add_argument("--duration", type=positive_float, default=20.0, help="analysed time in s (default 20)")
     simulate.add_argument("--seed", type=seed, default=1, help="random seed >= 0 (A-N5, default 1)")
     simulate.add_argument("--out", type=out_path, required=True, help="output folder (created; files in it replaced)")

@@ -11,7 +11,14 @@ from typing import Any
 import yaml
 
 from roadheader_twin.config.consistency import check_consistency
-from roadheader_twin.config.schema import BASE_FILE, CONDITIONS, OPTIONAL_DEFAULTS, POINTS_SECTION, TwinConfig
+from roadheader_twin.config.schema import (
+    BASE_FILE,
+    CONDITIONS,
+    OPTIONAL_DEFAULTS,
+    POINTS_SECTION,
+    SCENARIO_SECTION,
+    TwinConfig,
+)
 from roadheader_twin.config.sensor_points import sensor_points_from
 from roadheader_twin.config.validate import SCHEMA, SECTIONS, build, check_value, flatten
 from roadheader_twin.config.yaml_text import parse_config_text, read_yaml, yaml_load
@@ -82,6 +89,8 @@ def load_config(
     points: dict[str, tuple[Any, str]] = {}
     for layer in layers:
         for key, (value, source) in layer.items():
+            if key == SCENARIO_SECTION or key.startswith(SCENARIO_SECTION + "."):
+                continue  # a condition's scenario: not a configuration value (model.scenario reads it)
             if key.startswith(POINTS_SECTION + "."):
                 points[key] = (value, source)
                 continue

@@ -123,6 +123,7 @@ class LoadConfig:
     V_Z: float = spec("-", 0, 1, tag="A-L4")
     V_Y: float = spec("-", 0, 1, tag="A-L4")
     R_ZY: float = spec("-", -1, 1, tag="A-L5")
+    rock_f: float = spec("-", 0, 30, lo_open=True, tag="S-O2")
     alpha: float | None = spec("1/s", 0, 1e6, lo_open=True, tag="A-L6")
     C1: float = spec("-", 0, 100, tag="A-L7")
     C2: float = spec("cm", 0, 100, tag="A-L7")
@@ -304,6 +305,7 @@ class TwinConfig:
 
 OPTIONAL_DEFAULTS: dict[str, Any] = {"condition": "custom"}
 
+SCENARIO_SECTION = "scenario"  # a condition's timed operating points (docs/sync.md, S-O6), read by model.scenario
 POINTS_SECTION = "sensor_points"  # free-form: sensor_points.<point>.<axis>.<term> (S-P1), not a schema leaf
 POINT_DOF_NAMES = ALL_DOF_NAMES  # every DOF a sensor point may weigh (model.dofs)
 POINT_BODIES = ("shell",)

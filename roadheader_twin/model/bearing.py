@@ -143,15 +143,15 @@ def all_roller_directions(
     roller_start: UIntArray,
     roller_cos: FloatArray,
     roller_sin: FloatArray,
-    omega: float,
-    t: float,
+    wt: float,
     q: FloatArray,
     cos_out: FloatArray,
     sin_out: FloatArray,
 ) -> None:
-    """roller_directions of every bearing (KernelModel's tables) at time t (s) and state q (A-N3)."""
+    """roller_directions of every bearing (KernelModel's tables) at the nominal head angle wt (rad: w t, or
+    Theta(t) when the speed varies, S-O5) and state q (A-N3)."""
     for b in range(N_BEARINGS):
-        angle = cage_angle(bearing_par[b, B_RATIO], omega, t, q[bearing_dofs[b, 2]])
+        angle = bearing_par[b, B_RATIO] * (wt + q[bearing_dofs[b, 2]])  # eq 15, cage_angle with w t = wt
         roller_directions(angle, roller_cos, roller_sin, cos_out, sin_out, roller_start[b], roller_start[b + 1])
 
 
@@ -169,14 +169,15 @@ def all_roller_gaps(
     bearing_par: FloatArray,
     roller_start: UIntArray,
     fault_par: FloatArray,
-    omega: float,
+    wt: float,
     t: float,
     q: FloatArray,
     gaps_out: FloatArray,
 ) -> None:
-    """faults.roller_gaps of every bearing at time t (s), angles from state q (A-N3); healthy: gamma_0."""
+    """faults.roller_gaps of every bearing at time t (s), nominal head angle wt (rad, S-O5), angles from
+    state q (A-N3); healthy: gamma_0."""
     for b in range(N_BEARINGS):
-        spin = omega * t + q[bearing_dofs[b, 2]]  # inner ring angle w t + phi_j (E-M2)
+        spin = wt + q[bearing_dofs[b, 2]]  # inner ring angle w t + phi_j (E-M2)
         cage = bearing_par[b, B_RATIO] * spin
         roller_gaps(fault_par, b, bearing_par[b, B_GAP], cage, spin, t, roller_start[b], roller_start[b + 1], gaps_out)
 

@@ -28,6 +28,7 @@ from roadheader_twin.model.dofs import (
 from roadheader_twin.model.equilibrium import bearing_terms, static_lateral
 from roadheader_twin.model.faults import active_faults, fault_parameters
 from roadheader_twin.model.kernel_data import LoadWindow, State, empty_record, kernel_model, kernel_parameters
+from roadheader_twin.model.loads import operating_schedule
 from roadheader_twin.model.newmark import kernel_for
 from roadheader_twin.model.projection import head_load
 from roadheader_twin.model.rotor import Rotor, build_rotor, lateral_load_vector
@@ -64,6 +65,8 @@ class RotorIntegrator:
         self.output_period = self.dt * self.output_every
         self.steps_per_load = round(config.load.dt / self.dt)
         self.par = kernel_parameters(config, self.rotor)
+        # the run's operating points (S-O5): the condition's until a change is added (a scenario, a live request)
+        self.schedule = operating_schedule(config, self.rotor.loads)
         self.set_faults(config)
         self.model = kernel_model(self.rotor, self.dt)
         self._kernel = kernel_for(self.model)
@@ -197,13 +200,26 @@ class RotorIntegrator:
             np.zeros(1, dtype=np.uint8),
         )
 
+    def _load_window(self) -> LoadWindow:
+        """The kernel's LoadWindow over the loads held: with the operating point of each sample once the
+        schedule's first change is within reach (S-O5), the fixed-point window before (bit for bit)."""
+        last = self._load_first + self._z.shape[0] - 1
+        if not self.schedule.varies_by(last):
+            return LoadWindow(self._z, self._y, self._load_first, self.steps_per_load)
+        window = self.schedule.window(self._load_first, last + 1)
+        point = window.loads
+        return LoadWindow(
+            self._z, self._y, self._load_first, self.steps_per_load, True, window.omega, window.theta,
+            point.z_ref, point.k_y, point.h_max, point.mean_torque, point.motor_damping - self.rotor.motor_damping,
+        )
+
     def _advance(self, n_steps: int) -> StateBlock:
         first_out = self.step // self.output_every + 1
         n_out = (self.step + n_steps) // self.output_every - self.step // self.output_every
         out = empty_record(n_out, self.dofs.n, len(self.rotor.bearings))
         self._status[:] = 0
         step0 = self.step
-        loads = LoadWindow(self._z, self._y, self._load_first, self.steps_per_load)
+        loads = self._load_window()
         state = State(self.q, self.v, self.a)
         written = self._kernel(state, self.model, self.par, loads, step0, n_steps, out, self._status)
         block = StateBlock(

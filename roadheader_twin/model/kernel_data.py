@@ -56,12 +56,24 @@ class State(NamedTuple):
 
 
 class LoadWindow(NamedTuple):
-    """Pick factors of load samples first, first + 1, ... (float32, A-N4) and integration steps per sample."""
+    """Pick factors of load samples first, first + 1, ... (float32, A-N4) and integration steps per sample.
+
+    varying: the operating point changes in this window (S-O5); the kernel then reads, per load sample (the
+    rows of z), w (rad/s), Theta (rad), Z_ref (N), k_Y, h_max (m), Mbar (N*m) and c_m - c_m of the
+    condition (N*m*s/rad, A-T2), interpolated linearly between samples. Fixed point: empty arrays, unread."""
 
     z: Float32Array
     y: Float32Array
     first: int
     steps_per_load: int
+    varying: bool = False
+    omega: FloatArray = np.empty(0)
+    theta: FloatArray = np.empty(0)
+    z_ref: FloatArray = np.empty(0)
+    k_y: FloatArray = np.empty(0)
+    h_max: FloatArray = np.empty(0)
+    mean_torque: FloatArray = np.empty(0)
+    motor_damping_change: FloatArray = np.empty(0)
 
 
 class Record(NamedTuple):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -26,7 +26,8 @@ from roadheader_twin.model.faults import LostPicks
 from roadheader_twin.model.impacts import PickImpacts
 from roadheader_twin.model.jit import jit
 from roadheader_twin.model.layout import Kinematics, PickLayout, kinematics, pick_layout
-from roadheader_twin.model.projection import PickArrays, head_load_series
+from roadheader_twin.model.projection import PickArrays, head_load_series, head_load_series_varying
+from roadheader_twin.model.schedule import REGIME_SAMPLES, OperatingSchedule
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
@@ -88,6 +89,15 @@ def pick_parameters(model: LoadModel, par: FloatArray | None = None) -> FloatArr
 def pick_arrays(layout: PickLayout) -> PickArrays:
     """cos beta_i0, sin beta_i0, beta_i0 and r_i: the pick arguments of the compiled projection."""
     return PickArrays(np.cos(layout.beta0), np.sin(layout.beta0), layout.beta0.copy(), layout.radius.copy())
+
+
+@dataclass(frozen=True)
+class FactorRegime:
+    """The statistics of the random factors at an operating point (S-O5b): alpha (1/s), V_Z, V_Y."""
+
+    alpha: float
+    v_z: float
+    v_y: float
 
 
 @dataclass(frozen=True)
@@ -193,11 +203,15 @@ class _FactorDraws:
     (rho_mode 'uniform': then rho ~ U(0, 1) of the same shape), so a single call is the batch of a finite run.
     """
 
-    def __init__(self, config: TwinConfig, model: LoadModel, seed: int) -> None:
+    def __init__(
+        self, config: TwinConfig, model: LoadModel, seed: int | list[int], regime: FactorRegime | None = None
+    ) -> None:
+        """regime: the statistics of an operating point's draw (S-O5b); None: the condition's."""
         self.rng = np.random.default_rng(seed)
-        self.load = config.load
+        self.load = config.load if regime is None else replace(config.load, V_Z=regime.v_z, V_Y=regime.v_y)
         self.n_picks = model.layout.n_picks
-        self.rho_ou = math.exp(-model.alpha * config.load.dt / 2.0)  # E-L2, A-N2
+        alpha = model.alpha if regime is None else regime.alpha
+        self.rho_ou = math.exp(-alpha * config.load.dt / 2.0)  # E-L2, A-N2
         self.state = np.zeros((3, self.n_picks))  # xi1, xi2, eta3 at the last sample drawn
         self.started = False
         self._square = np.empty((0, self.n_picks))
@@ -249,11 +263,18 @@ class FactorStream:
     the first sample asked for are dropped, so at most ceil(count / C) + 1 chunks are held.
     """
 
-    def __init__(self, config: TwinConfig, model: LoadModel, seed: int, chunk: int = STREAM_CHUNK_SAMPLES) -> None:
+    def __init__(
+        self,
+        config: TwinConfig,
+        model: LoadModel,
+        seed: int | list[int],
+        chunk: int = STREAM_CHUNK_SAMPLES,
+        regime: FactorRegime | None = None,
+    ) -> None:
         if chunk < 1:
             raise ValueError(f"chunk = {chunk}: expected at least 1 load sample")
         self.chunk = chunk
-        self._draws = _FactorDraws(config, model, seed)
+        self._draws = _FactorDraws(config, model, seed, regime)
         self._held: deque[tuple[int, PickFactors]] = deque()  # (first sample, factors) of each chunk held
         self._next_first = 0  # first sample of the next chunk to draw
 
@@ -289,6 +310,13 @@ class FactorStream:
         return PickFactors(z=np.concatenate([p[0] for p in parts]), y=np.concatenate([p[1] for p in parts]))
 
 
+def operating_schedule(config: TwinConfig, model: LoadModel | None = None) -> OperatingSchedule:
+    """A run's OperatingSchedule at the condition's point, with the load model's geometry (S-O4, S-O5)."""
+    model = load_model(config) if model is None else model
+    return OperatingSchedule(config, mean_engaged_cosine_sum(model.layout, radius_weighted=True),
+                             model.layout.mean_radius)
+
+
 def head_loads(
     model: LoadModel, theta: FloatArray, z_factor: FloatArray, y_factor: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.uint16]]:
@@ -318,14 +346,26 @@ def head_loads(
 class LoadGenerator:
     """Cuts a run's random pick loads into LoadBlocks: the same object offline and in the load_generator node."""
 
-    def __init__(self, config: TwinConfig, seed: int, duration: float, random: bool = True) -> None:
+    def __init__(
+        self,
+        config: TwinConfig,
+        seed: int,
+        duration: float,
+        random: bool = True,
+        schedule: OperatingSchedule | None = None,
+    ) -> None:
         """duration: total simulated time in s (warm-up included); loads cover [0, duration] at load.dt.
 
         duration = inf: an unbounded run, its factors streamed chunk by chunk (FactorStream, A-N5s); a finite
         one draws them all at once (A-N5). random=False drives the model with the mean pick loads (all 1).
+        schedule: the run's operating points (S-O5; a scenario, or changes added while it runs); None: the
+        condition's point, changes may be added to `self.schedule` before the blocks they concern.
         """
         self.config = config
+        self.seed = seed
         self.model = load_model(config)
+        self.schedule = schedule if schedule is not None else operating_schedule(config, self.model)
+        self._regimes: dict[int, FactorStream] = {}  # factor streams of the regimes after the first change
         self.period = config.load.dt
         self.unbounded = math.isinf(duration)
         self.n_load = UNBOUNDED_SAMPLES if self.unbounded else round(duration / self.period) + 1
@@ -356,15 +396,51 @@ class LoadGenerator:
         """True when every load sample has been handed out."""
         return self.next_index >= self.n_load
 
+    def _regime_factors(self, first: int, stop: int) -> tuple[Float32Array, Float32Array]:
+        """The factors of samples first .. stop-1 by regime (S-O5b): the condition's before the first change,
+        then each regime's own draw (default_rng([seed, regime start]), REGIME_SAMPLES per chunk)."""
+        starts = [r for r in self.schedule.regime_starts()]
+        cuts = sorted({first, stop, *(r for r in starts if first < r < stop)})
+        parts: list[tuple[Float32Array, Float32Array]] = []
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            owner = max((r for r in starts if r <= a), default=None)
+            if owner is None or self.factors is None and self.stream is None:
+                parts.append(self._factors(a, b))
+                continue
+            stream = self._regimes.get(owner)
+            if stream is None:
+                point = self.schedule.loads(owner, owner + 1)
+                regime = FactorRegime(float(point.alpha[0]), float(point.v_z[0]), float(point.v_y[0]))
+                stream = FactorStream(self.config, self.model, [self.seed, owner], REGIME_SAMPLES, regime)
+                self._regimes = {r: s for r, s in self._regimes.items() if r > owner - 4 * REGIME_SAMPLES}
+                self._regimes[owner] = stream
+            window = stream.window(a - owner, b - owner)
+            parts.append((window.z, window.y))
+        if len(parts) == 1:
+            return parts[0]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
     def block(self, first: int, count: int) -> LoadBlock:
         """Samples first .. first+count-1 as a LoadBlock, head loads at nominal angles (phi_h = 0)."""
         stop = min(first + count, self.n_load)
-        theta = np.asarray(self.model.kin.omega * (np.arange(first, stop) * self.period), dtype=np.float64)
-        z, y = self.lost_picks.apply(first, *self._factors(first, stop))
+        varying = self.schedule.varies_by(stop - 1)
+        if varying:
+            z, y = self._regime_factors(first, stop)
+        else:
+            z, y = self._factors(first, stop)
+        z, y = self.lost_picks.apply(first, z, y)
         z, y = self.impacts.apply(first, z, y)  # S-I1, after the lost picks (which stay at zero)
         out = np.empty((stop - first, 4))
         engaged = np.empty(stop - first, dtype=np.uint16)
-        head_load_series(theta, z, y, self._picks, self._par, out, engaged)
+        if varying:  # S-O5: the point of each sample, at the angles Theta(t)
+            window = self.schedule.window(first, stop)
+            point = window.loads
+            head_load_series_varying(
+                window.theta, z, y, self._picks, self._par, point.z_ref, point.k_y, point.h_max, out, engaged
+            )
+        else:
+            theta = np.asarray(self.model.kin.omega * (np.arange(first, stop) * self.period), dtype=np.float64)
+            head_load_series(theta, z, y, self._picks, self._par, out, engaged)
         return LoadBlock(
             first,
             self.period,

@@ -22,13 +22,36 @@ import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.model.bearing import all_bearing_forces, all_roller_directions, all_roller_gaps, healthy_gaps
-from roadheader_twin.model.dofs import BEARINGS, COUPLING_WIDTH, HEAD_ANGLE_DOF, MESH_COUPLINGS, N_BEARINGS, N_DOF
+from roadheader_twin.model.dofs import (
+    BEARINGS,
+    COUPLING_WIDTH,
+    HEAD_ANGLE_DOF,
+    MESH_COUPLINGS,
+    MOTOR_DOF,
+    N_BEARINGS,
+    N_DOF,
+    PHI1,
+    PHI2,
+    PHIH,
+)
 from roadheader_twin.model.faults import bearing_faults_on, force_faults_on
 from roadheader_twin.model.jit import jit
 from roadheader_twin.model.kernel_data import KernelModel, LoadWindow, Record, State
 from roadheader_twin.model.linsolve import newton_solve, solve_lateral, solve_torsion
 from roadheader_twin.model.projection import head_load
-from roadheader_twin.model.slots import P_DT, P_FAULTS, P_MAXDISP, P_MAXIT, P_OMEGA, P_OUTEVERY, P_TOL
+from roadheader_twin.model.slots import (
+    P_DT,
+    P_FAULTS,
+    P_HMAX,
+    P_KY,
+    P_MAXDISP,
+    P_MAXIT,
+    P_MBAR,
+    P_OMEGA,
+    P_OUTEVERY,
+    P_TOL,
+    P_ZREF,
+)
 from roadheader_twin.model.system import (
     N_MESH,
     OK,
@@ -48,6 +71,8 @@ from roadheader_twin.model.system import (
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
+
+TORSION_DOFS = (PHI1, PHI2, PHIH)  # the torsional chain: the inertias the nominal rotation Theta(t) spins up
 
 # The compiled time loop: advance `state` in place from step `step0` by n_steps; returns the number of outputs
 # written. loads.z/y[j - loads.first] hold the factors of load sample j. Every par[P_OUTEVERY] steps the state is
@@ -89,6 +114,9 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
         roller_start, roller_cos, roller_sin = model.roller_start, model.roller_cos, model.roller_sin
         beta_cos, beta_sin, beta0, radius = model.picks
         zfac, yfac, load_first = loads.z, loads.y, loads.first
+        varying = loads.varying  # S-O5: the operating point changes in this window
+        op_omega, op_theta, op_zref, op_ky = loads.omega, loads.theta, loads.z_ref, loads.k_y
+        op_hmax, op_mbar, op_dcm = loads.h_max, loads.mean_torque, loads.motor_damping_change
         out_q, out_v, out_a, out_bearing, out_load, out_iter = out
         n = n_dof if n_dof > 0 else mass.shape[0]  # 9, or 11 with the shell (S-H1)
         row_width = width if width > 0 else coupling_dof.shape[1]
@@ -104,6 +132,11 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
         fault_par = par[P_FAULTS:]  # docs/faults.md (zeros and -1: healthy)
         a0 = 4.0 / (dt * dt)
         a1 = 2.0 / dt
+        dt_load = dt * per_load
+        step_par = par.copy()  # par with this step's operating point (varying windows only, S-O5)
+        speed = omega  # rad/s, w(t)
+        motor_slope = 0.0  # c_m(t) - c_m (N*m*s/rad, A-T2)
+        spin_up = 0.0  # rad/s^2, dw/dt of this load step
         jac_t = jac0.copy()  # the constant Jacobian with this step's K(t)
         jac = jac0.copy()  # ... and the bearings' tangent of this iteration
         qn = np.empty(n)
@@ -128,22 +161,42 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
             t = step * dt
             row = step // per_load - load_first
             w = (step % per_load) / per_load
+            if varying:  # S-O5: the point of this step, w linear and Theta quadratic within the load step
+                nxt = row + 1 if w > 0.0 else row
+                tau = (step % per_load) * dt
+                spin_up = (op_omega[nxt] - op_omega[row]) / dt_load
+                speed = op_omega[row] + w * (op_omega[nxt] - op_omega[row])
+                wt = op_theta[row] + tau * (op_omega[row] + 0.5 * w * (op_omega[nxt] - op_omega[row]))
+                step_par[P_OMEGA] = speed
+                step_par[P_ZREF] = op_zref[row] + w * (op_zref[nxt] - op_zref[row])
+                step_par[P_KY] = op_ky[row] + w * (op_ky[nxt] - op_ky[row])
+                step_par[P_HMAX] = op_hmax[row] + w * (op_hmax[nxt] - op_hmax[row])
+                step_par[P_MBAR] = op_mbar[row] + w * (op_mbar[nxt] - op_mbar[row])
+                motor_slope = op_dcm[row] + w * (op_dcm[nxt] - op_dcm[row])
+                jac_t[MOTOR_DOF, MOTOR_DOF] = jac0[MOTOR_DOF, MOTOR_DOF] + a1 * motor_slope  # A-T2's c_m(t)
+                jac[MOTOR_DOF, MOTOR_DOF] = jac_t[MOTOR_DOF, MOTOR_DOF]
+            else:
+                wt = omega * t
             # A-N3: angles of this step from the previous step's torsional perturbations.
-            theta = omega * t + q[HEAD_ANGLE_DOF]
-            head_load(theta, zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, par, head)
-            external_force(par, head, fext)
+            theta = wt + q[HEAD_ANGLE_DOF]
+            head_load(theta, zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, step_par if varying else par,
+                      head)
+            external_force(step_par if varying else par, head, fext)
+            if varying:  # the nominal rotation's angular acceleration on every torsional inertia (S-O5)
+                for i in TORSION_DOFS:
+                    fext[i] -= mass[i] * spin_up
             if forces_vary:
-                add_fault_force(fault_par, omega, t, theta, fext)
-            mesh = mesh_factor(par, t, q)
+                add_fault_force(fault_par, speed, t, theta, fext)
+            mesh = mesh_factor(par, wt, q)
             mesh_deltas(par, mesh, deltas)
             if forces_vary:
                 spline_wear_deltas(fault_par, par, mesh, t, deltas)
             set_mesh_jacobian(couplings, jac0, deltas, jac_t, jac)
             all_roller_directions(
-                bearing_dofs, bearing_par, roller_start, roller_cos, roller_sin, omega, t, q, cos_dir, sin_dir
+                bearing_dofs, bearing_par, roller_start, roller_cos, roller_sin, wt, q, cos_dir, sin_dir
             )
             if gaps_vary:
-                all_roller_gaps(bearing_dofs, bearing_par, roller_start, fault_par, omega, t, q, gaps)
+                all_roller_gaps(bearing_dofs, bearing_par, roller_start, fault_par, wt, t, q, gaps)
             for i in range(n):
                 qn[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
             converged = False
@@ -159,6 +212,8 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
                     mass, coupling_dof, coupling_k, coupling_c, couplings, bearing_dofs,
                     qn, vn, an, fext, deltas, bearings, res, bearing_rings, n, row_width, rings_on_shell,
                 )
+                if varying:  # A-T2: the motor slope of the set point in force, c_m(t) phi1'
+                    res[MOTOR_DOF] -= motor_slope * vn[MOTOR_DOF]
                 set_bearing_jacobian(bearing_dofs, bearings, jac_t, jac, bearing_rings, rings_on_shell)
                 if n_dof == N_DOF:  # known when compiled: the chain elimination inlined, no test per iteration
                     solve_lateral(jac, res, dq)

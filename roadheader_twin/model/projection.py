@@ -110,3 +110,30 @@ def head_load_series(
         engaged[n] = head_load(theta[n], zfac, yfac, n, 0.0, beta_cos, beta_sin, beta0, radius, par, loads)
         for k in range(4):
             out[n, k] = loads[k]
+
+
+@jit
+def head_load_series_varying(
+    theta: FloatArray,
+    zfac: Float32Array,
+    yfac: Float32Array,
+    picks: PickArrays,
+    par: FloatArray,
+    z_ref: FloatArray,
+    k_y: FloatArray,
+    h_max: FloatArray,
+    out: FloatArray,
+    engaged: npt.NDArray[np.uint16],
+) -> None:
+    """head_load_series with the load scale of each sample's operating point (S-O4): Z_ref (N), k_Y and
+    h_max (m) per sample n, the other slots of `par` as they are."""
+    loads = np.empty(4)
+    local = par.copy()
+    beta_cos, beta_sin, beta0, radius = picks
+    for n in range(theta.shape[0]):
+        local[P_ZREF] = z_ref[n]
+        local[P_KY] = k_y[n]
+        local[P_HMAX] = h_max[n]
+        engaged[n] = head_load(theta[n], zfac, yfac, n, 0.0, beta_cos, beta_sin, beta0, radius, local, loads)
+        for k in range(4):
+            out[n, k] = loads[k]

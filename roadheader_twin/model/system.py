@@ -41,9 +41,10 @@ N_MESH = 2  # modulations: MESH_GC (k_gc) and MESH_H (k_h)
 
 
 @jit
-def mesh_factor(par: FloatArray, t: float, q: FloatArray) -> float:
-    """cos(z (w t + phi_2)) at time t (s) with the torsion of state q (A-S2, A-N3)."""
-    return math.cos(float(par[P_TEETH]) * (float(par[P_OMEGA]) * t + float(q[MESH_PHASE_DOF])))
+def mesh_factor(par: FloatArray, wt: float, q: FloatArray) -> float:
+    """cos(z (w t + phi_2)) at the nominal head angle wt = w t (rad; Theta(t) when the speed varies, S-O5)
+    with the torsion of state q (A-S2, A-N3)."""
+    return math.cos(float(par[P_TEETH]) * (wt + float(q[MESH_PHASE_DOF])))
 
 
 @jit
@@ -71,7 +72,7 @@ def stiffness_at(stiffness: FloatArray, mesh_couplings: npt.NDArray[np.int64], p
     """The full K(t) at time t (s) and state q: K with the mesh modulation of A-S2/A-S3."""
     k = stiffness.copy()
     deltas = np.empty(N_MESH)
-    mesh = mesh_factor(par, t, q)
+    mesh = mesh_factor(par, float(par[P_OMEGA]) * t, q)
     mesh_deltas(par, mesh, deltas)
     spline_wear_deltas(par[P_FAULTS:], par, mesh, t, deltas)
     for a, b, kind in mesh_couplings:
