@@ -183,6 +183,7 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
                       head)
             external_force(step_par if varying else par, head, fext)
             if varying:  # the nominal rotation's angular acceleration on every torsional inertia (S-O5)
+                fext[PHI2] = 0.0  # the one torsional entry external_force leaves as it is
                 for i in TORSION_DOFS:
                     fext[i] -= mass[i] * spin_up
             if forces_vary:

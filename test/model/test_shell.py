@@ -83,11 +83,11 @@ def residual_and_jacobian(integ: RotorIntegrator, qn: FloatArray, t: float) -> t
     vn, an, res = np.empty(n), np.empty(n), np.empty(n)
     newmark_rates(qn, integ.q, integ.v, integ.a, dt, 4.0 / dt**2, 2.0 / dt, vn, an)
     deltas = np.empty(N_MESH)
-    mesh_deltas(par, mesh_factor(par, t, integ.q), deltas)
+    mesh_deltas(par, mesh_factor(par, float(par[P_OMEGA]) * t, integ.q), deltas)
     n_roll = m.roller_cos.shape[0]
     cos_dir, sin_dir = np.empty(n_roll), np.empty(n_roll)
     all_roller_directions(BEARINGS, m.bearing_par, m.roller_start, m.roller_cos, m.roller_sin,
-                          float(par[P_OMEGA]), t, integ.q, cos_dir, sin_dir)
+                          float(par[P_OMEGA]) * t, integ.q, cos_dir, sin_dir)
     bearings = np.empty((2, 5))
     gaps = np.empty(n_roll)
     healthy_gaps(m.bearing_par, m.roller_start, gaps)
