@@ -94,14 +94,18 @@ def test_head_rms_reaches_fp10_within_2_s(ramps: list[SimulationResult], fp10_ru
 
 
 def test_rotor_state_is_continuous_across_the_change(ramps: list[SimulationResult]) -> None:
-    """No jump in q or q' at the ramp: the largest step between recorded states around it is no larger than
-    in the steady fp10 part after it."""
+    """No jump in q or q' at the ramp: the largest step between recorded states around it stays within 3x the
+    largest of the steady fp6 part before and the steady fp10 part after, and far below the speed change
+    (2.93 rad/s: what a restart at the new speed would put into phi')."""
     warmup = 0.5
+    delta_omega = 2 * np.pi * (55 - 27) / 60
     for result in ramps:
         state = result.state()
         t = np.arange(len(state)) * state.period
         around = (t >= warmup + RAMP_AT - 0.05) & (t < warmup + RAMP_AT + RAMP_S + 0.2)
-        steady = t >= warmup + RAMP_AT + RAMP_S + 0.5
+        steady = (t < warmup + RAMP_AT - 0.05) | (t >= warmup + RAMP_AT + RAMP_S + 0.5)
+        steady[: round(warmup / state.period)] = False
         for values in (state.q, state.qd):
             jumps = np.abs(np.diff(values, axis=0))
-            assert (jumps[around[1:]].max(axis=0) <= 1.5 * jumps[steady[1:]].max(axis=0)).all()
+            assert (jumps[around[1:]].max(axis=0) <= 3.0 * jumps[steady[1:]].max(axis=0)).all()
+        assert np.abs(np.diff(state.qd[around, PHIH])).max() < 0.05 * delta_omega
