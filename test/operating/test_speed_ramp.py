@@ -42,7 +42,7 @@ def strongest_orders(theta: FloatArray, signal: FloatArray, lo: float, hi: float
 
 def test_lines_stay_on_their_orders() -> None:
     """Mean loads: the head's strongest torsional line (60-100 orders) after the ramp is one of the strongest
-    before it, at the same order, while its frequency in Hz fell by 27/55 (order tracking of the pick-passing excitation)."""
+    before it, at the same order, while its frequency in Hz fell by 27/55 (order tracking)."""
     config = load_config("fp6")
     scenario = (ScenarioStep(t=3.0, ramp_s=1.0, speed_rpm=27.0, swing_m_per_min=1.0, rock_f=10.0),)
     result = run(config, 1, 7.0, random=False, scenario=scenario)
