@@ -24,6 +24,9 @@ CONDITION = "/roadheader/condition"  # roadheader_twin_msgs/msg/ConditionIndicat
 SPECTRUM = "/roadheader/spectrum"  # roadheader_twin_msgs/msg/Spectrum, one per channel every second
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, one status per channel
 FAULT_EVENTS = "/roadheader/fault_events"  # std_msgs/msg/String, JSON: a fault switched live (docs/faults.md)
+# Operating-point requests to the load generator, and its events: applied or refused at a block (docs/sync.md).
+OPERATING_POINT = "/roadheader/operating_point"  # roadheader_twin_msgs/msg/OperatingPoint, requests
+OPERATING_POINT_APPLIED = "/roadheader/operating_point/applied"  # ... events (transient local: late readers get all)
 
 CUTTING_LOAD_TYPE = f"{MSG_PACKAGE}/msg/CuttingLoad"
 ROTOR_STATE_TYPE = f"{MSG_PACKAGE}/msg/RotorState"
@@ -36,6 +39,7 @@ CONDITION_TYPE = f"{MSG_PACKAGE}/msg/ConditionIndicators"
 SPECTRUM_TYPE = f"{MSG_PACKAGE}/msg/Spectrum"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 FAULT_EVENTS_TYPE = "std_msgs/msg/String"
+OPERATING_POINT_TYPE = f"{MSG_PACKAGE}/msg/OperatingPoint"
 
 # REP 103 frame ids of the mount points (x forward along the swing direction, y up, z = x cross y).
 FRAME_IDS = {

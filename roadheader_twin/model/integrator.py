@@ -221,7 +221,8 @@ class RotorIntegrator:
         step0 = self.step
         loads = self._load_window()
         state = State(self.q, self.v, self.a)
-        written = self._kernel(state, self.model, self.par, loads, step0, n_steps, out, self._status)
+        kernel = self._kernel if not loads.varying else kernel_for(self.model, scheduled=True)
+        written = kernel(state, self.model, self.par, loads, step0, n_steps, out, self._status)
         block = StateBlock(
             first_out,
             self.output_period,

@@ -81,10 +81,12 @@ TORSION_DOFS = (PHI1, PHI2, PHIH)  # the torsional chain: the inertias the nomin
 TimeLoop = Callable[[State, KernelModel, FloatArray, LoadWindow, int, int, Record, IntArray], int]
 
 
-def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
+def time_loop(n_dof: int, width: int, rings_on_shell: bool, scheduled: bool = False) -> TimeLoop:
     """The time loop compiled for n_dof DOFs with `width` couplings per row of K and C, outer rings on shell
     DOFs (S-H2) or all grounded (rings_on_shell False), these values compiled in as constants (unrolled
     loops, no ring tests); n_dof and width 0: read from the model's arrays (any shape, the shell S-H1).
+    scheduled: the loop of a window whose operating point varies (S-O5: the LoadWindow's per-sample w, Theta,
+    Z_ref, k_Y, h_max, Mbar, c_m), compiled apart so that the fixed-point loop carries none of it.
 
     Each call gives its own compiled function from this one source, compiled (or loaded from numba's cache,
     keyed by these values) at its first call only: a run compiles the loop it uses, not the others.
@@ -114,7 +116,6 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
         roller_start, roller_cos, roller_sin = model.roller_start, model.roller_cos, model.roller_sin
         beta_cos, beta_sin, beta0, radius = model.picks
         zfac, yfac, load_first = loads.z, loads.y, loads.first
-        varying = loads.varying  # S-O5: the operating point changes in this window
         op_omega, op_theta, op_zref, op_ky = loads.omega, loads.theta, loads.z_ref, loads.k_y
         op_hmax, op_mbar, op_dcm = loads.h_max, loads.mean_torque, loads.motor_damping_change
         out_q, out_v, out_a, out_bearing, out_load, out_iter = out
@@ -133,7 +134,7 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
         a0 = 4.0 / (dt * dt)
         a1 = 2.0 / dt
         dt_load = dt * per_load
-        step_par = par.copy()  # par with this step's operating point (varying windows only, S-O5)
+        step_par = par.copy() if scheduled else par  # par with this step's operating point (S-O5)
         speed = omega  # rad/s, w(t)
         motor_slope = 0.0  # c_m(t) - c_m (N*m*s/rad, A-T2)
         spin_up = 0.0  # rad/s^2, dw/dt of this load step
@@ -161,7 +162,7 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
             t = step * dt
             row = step // per_load - load_first
             w = (step % per_load) / per_load
-            if varying:  # S-O5: the point of this step, w linear and Theta quadratic within the load step
+            if scheduled:  # S-O5: the point of this step, w linear and Theta quadratic within the load step
                 nxt = row + 1 if w > 0.0 else row
                 tau = (step % per_load) * dt
                 spin_up = (op_omega[nxt] - op_omega[row]) / dt_load
@@ -179,10 +180,10 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
                 wt = omega * t
             # A-N3: angles of this step from the previous step's torsional perturbations.
             theta = wt + q[HEAD_ANGLE_DOF]
-            head_load(theta, zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, step_par if varying else par,
+            head_load(theta, zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, step_par if scheduled else par,
                       head)
-            external_force(step_par if varying else par, head, fext)
-            if varying:  # the nominal rotation's angular acceleration on every torsional inertia (S-O5)
+            external_force(step_par if scheduled else par, head, fext)
+            if scheduled:  # the nominal rotation's angular acceleration on every torsional inertia (S-O5)
                 fext[PHI2] = 0.0  # the one torsional entry external_force leaves as it is
                 for i in TORSION_DOFS:
                     fext[i] -= mass[i] * spin_up
@@ -213,7 +214,7 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
                     mass, coupling_dof, coupling_k, coupling_c, couplings, bearing_dofs,
                     qn, vn, an, fext, deltas, bearings, res, bearing_rings, n, row_width, rings_on_shell,
                 )
-                if varying:  # A-T2: the motor slope of the set point in force, c_m(t) phi1'
+                if scheduled:  # A-T2: the motor slope of the set point in force, c_m(t) phi1'
                     res[MOTOR_DOF] -= motor_slope * vn[MOTOR_DOF]
                 set_bearing_jacobian(bearing_dofs, bearings, jac_t, jac, bearing_rings, rings_on_shell)
                 if n_dof == N_DOF:  # known when compiled: the chain elimination inlined, no test per iteration
@@ -252,13 +253,20 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool) -> TimeLoop:
     return advance_steps
 
 
-# MODEL.md's 9-DOF rotor, the shape as constants; every other shape (the shell, S-H1) read from the model.
+# MODEL.md's 9-DOF rotor, the shape as constants; every other shape (the shell, S-H1) read from the model; and
+# the same two for windows whose operating point varies (S-O5), compiled at their first call only.
 newmark_advance = time_loop(N_DOF, COUPLING_WIDTH, False)
 newmark_advance_any = time_loop(0, 0, True)
+newmark_scheduled = time_loop(N_DOF, COUPLING_WIDTH, False, scheduled=True)
+newmark_scheduled_any = time_loop(0, 0, True, scheduled=True)
 
 
-def kernel_for(model: KernelModel) -> TimeLoop:
-    """The time loop compiled for `model`'s shape: newmark_advance for MODEL.md's rotor (grounded rings)."""
+def kernel_for(model: KernelModel, scheduled: bool = False) -> TimeLoop:
+    """The time loop compiled for `model`'s shape: newmark_advance for MODEL.md's rotor (grounded rings);
+    scheduled: the loop of windows whose operating point varies (S-O5)."""
     n_dof, width = model.mass.shape[0], model.coupling_dof.shape[1]
     grounded = bool(np.all(model.bearing_rings < 0))
-    return newmark_advance if (n_dof, width, grounded) == (N_DOF, COUPLING_WIDTH, True) else newmark_advance_any
+    default_shape = (n_dof, width, grounded) == (N_DOF, COUPLING_WIDTH, True)
+    if scheduled:
+        return newmark_scheduled if default_shape else newmark_scheduled_any
+    return newmark_advance if default_shape else newmark_advance_any

@@ -25,7 +25,7 @@ from roadheader_twin.config.yaml_text import MAX_YAML_BYTES, yaml_load
 from roadheader_twin.errors import ConfigError
 from roadheader_twin.model.loads import operating_schedule
 from roadheader_twin.model.operating import OperatingPoint
-from roadheader_twin.model.schedule import Change, OperatingSchedule, ScheduleError, sample_of_time
+from roadheader_twin.model.schedule import Change, OperatingRequest, OperatingSchedule, ScheduleError, sample_of_time
 
 STEP_KEYS = ("t", "ramp_s", "speed_rpm", "swing_m_per_min", "rock_f", "sigma_c_mpa")
 MAX_STEPS = 10_000
@@ -179,3 +179,25 @@ def scenario_yaml(scenario: Sequence[ScenarioStep]) -> str:
     import yaml
 
     return str(yaml.safe_dump({SCENARIO_SECTION: [s.as_dict() for s in scenario]}, sort_keys=False))
+
+
+def parse_request(text: str, source: str = "parameter") -> OperatingRequest:
+    """A live request as YAML text, e.g. `{speed_rpm: 27, rock_f: 10, ramp_s: 1}` (the keys of a scenario step
+    but t: it applies at the next block boundary); ConfigError (one line) if malformed."""
+    try:
+        data = yaml_load(text) if text.strip() else None
+    except Exception as exc:
+        raise ConfigError(f"operating_point {text!r:.80}: not valid YAML ({str(exc).splitlines()[0][:60]})") from None
+    if not isinstance(data, Mapping) or not data:
+        raise ConfigError(f"operating_point {text!r:.80}: expected a mapping like {{speed_rpm: 27, ramp_s: 1}}")
+    if "t" in data:
+        raise ConfigError("operating_point: t is not taken live (a request applies at the next block boundary)")
+    step = parse_scenario([{"t": 0.0, **data}], "operating_point")[0]
+    nan = math.nan
+    return OperatingRequest(
+        nan if step.speed_rpm is None else step.speed_rpm,
+        nan if step.swing_m_per_min is None else step.swing_m_per_min,
+        nan if step.rock_f is None else step.rock_f,
+        step.ramp_s,
+        source,
+    )

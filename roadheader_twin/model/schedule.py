@@ -58,6 +58,18 @@ class Change:
         )
 
 
+@dataclass(frozen=True)
+class OperatingRequest:
+    """A request to change the point (a topic message, a parameter set): NaN keeps a value."""
+
+    speed_rpm: float = math.nan
+    swing_m_per_min: float = math.nan
+    rock_f: float = math.nan
+    ramp_s: float = 0.0
+    source: str = "topic"
+    request_id: int = 0
+
+
 class OperatingWindow(NamedTuple):
     """Per load sample first .. stop-1 of a run whose point varies: what the kernel and the projection read."""
 
@@ -116,6 +128,13 @@ class OperatingSchedule:
                         request_id)
         self.changes.append(change)
         return change
+
+    def request(self, first_index: int, request: OperatingRequest) -> Change:
+        """A request (NaN: keep a value) as a change at load sample first_index; ScheduleError if refused."""
+        held = self.changes[-1].target if self.changes else self.start
+        target = held.with_values(request.speed_rpm, request.swing_m_per_min, request.rock_f)
+        ramp = 0.0 if math.isnan(request.ramp_s) else request.ramp_s
+        return self.add(first_index, target, ramp, request.source, request.request_id)
 
     def points(self, first: int, stop: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """speed_rpm, swing_m_per_min, rock_f of samples first .. stop-1."""

@@ -45,7 +45,7 @@ from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.qos import ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from roadheader_twin import topics
 from roadheader_twin.errors import TwinError
@@ -108,12 +108,20 @@ class TwinNode(Node):
     # ----------------------------------------------------------------------------------------- outputs
 
     def add_output(
-        self, topic: str, msg_type: type[Any], kind: str, pipeline_subscribers: int, *, stream: bool = True
+        self,
+        topic: str,
+        msg_type: type[Any],
+        kind: str,
+        pipeline_subscribers: int,
+        *,
+        stream: bool = True,
+        profile: QoSProfile | None = None,
     ) -> Publisher[Any]:
-        """A publisher on the canonical `topic` (relative in this namespace) with the mode's QoS for `kind`;
-        `pipeline_subscribers` + extra readers must confirm it before use. An event topic (`stream=False`,
-        e.g. fault_events: rare messages long after start-up) waits for no reader."""
-        publisher = self.create_publisher(msg_type, topics.relative(topic), qos.profile(kind, self.fast))
+        """A publisher on the canonical `topic` (relative in this namespace) with the mode's QoS for `kind`
+        (or `profile`); `pipeline_subscribers` + extra readers must confirm it before use. An event topic
+        (`stream=False`, e.g. fault_events: rare messages long after start-up) waits for no reader."""
+        chosen = profile if profile is not None else qos.profile(kind, self.fast)
+        publisher = self.create_publisher(msg_type, topics.relative(topic), chosen)
         self._pubs[topic] = publisher
         self._resolved[topic] = publisher.topic_name
         self._needed[topic] = pipeline_subscribers + self.settings.extra_subscribers if stream else 0
@@ -297,6 +305,11 @@ class BlockStage(TwinNode):
     def check_first(self, block: Any) -> None:
         """The first input block of this node (hook: a stage that cannot join a run in progress refuses it)."""
 
+    def can_take(self, msg: Any) -> bool:
+        """Whether the next queued input message can be processed now (hook: a stage waiting for something
+        the block depends on, e.g. an operating-point event, says False and pumps again when it comes)."""
+        return True
+
     def process(self, block: Any) -> None:
         """Handle one non-empty input block (publish what it gives)."""
         raise NotImplementedError
@@ -339,7 +352,7 @@ class BlockStage(TwinNode):
 
     def pump(self) -> None:
         """Process queued input while the outputs are ready."""
-        while self._queue and not self.ending and self.outputs_ready():
+        while self._queue and not self.ending and self.outputs_ready() and self.can_take(self._queue[0]):
             block = self._from_msg(self._queue.popleft())
             if self._next_index is None:
                 self.check_first(block)

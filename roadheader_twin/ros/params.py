@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
@@ -26,7 +27,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from roadheader_twin.config import SCHEMA, TwinConfig, load_config
+from roadheader_twin.config.loading import resolve_condition
 from roadheader_twin.errors import ConfigError, TwinError
+from roadheader_twin.model.scenario import Scenario, check_scenario, condition_scenario, read_scenario
 from roadheader_twin.model.step_control import resolve_step
 
 MODES = ("paced", "fast")
@@ -75,6 +78,7 @@ COMMON: tuple[ParamSpec, ...] = (
     ParamSpec("condition", "fp6", "fp6, fp10 or an overlay YAML file on config/xtr260.yaml"),
     ParamSpec("overrides", [], "configuration overrides KEY=VALUE, as roadheader-twin --set (string array)"),
     ParamSpec("seed", 1, "random seed of the pick loads and the sensor noise (A-N5)", non_negative),
+    ParamSpec("scenario", "", "YAML file of timed operating points (docs/sync.md); '': the condition's, if any"),
     ParamSpec(
         "duration",
         20.0,
@@ -120,6 +124,7 @@ class NodeSettings:
     summary_file: str
     config: TwinConfig
     node: dict[str, Any] = field(default_factory=dict)  # the node's own parameters by name
+    scenario: Scenario = ()  # operating-point changes of the run (S-O6)
 
     @property
     def fast(self) -> bool:
@@ -234,6 +239,7 @@ def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
         except ConfigError as error:
             raise ParameterError(_config_param_message(str(error), changed)) from None
     config = resolve_step(config)  # integrator.step_control: every node runs the step simulate would run
+    scenario = _scenario(values["scenario"], values["condition"], config)
     refuse_undeclared(node)
     return NodeSettings(
         condition=values["condition"],
@@ -250,7 +256,21 @@ def declare_settings(node: Node, own: Sequence[ParamSpec] = ()) -> NodeSettings:
         summary_file=values["summary_file"],
         config=config,
         node=mine,
+        scenario=scenario,
     )
+
+
+def _scenario(path: str, condition: str, config: TwinConfig) -> Scenario:
+    """The run's scenario: the `scenario` file, else the condition's `scenario:` section; checked."""
+    try:
+        if path:
+            scenario = read_scenario(Path(path))
+        else:
+            scenario = condition_scenario(resolve_condition(condition)[1:])
+        check_scenario(config, scenario, f"parameter scenario = {path!r}" if path else f"condition {condition}")
+    except ConfigError as error:
+        raise ParameterError(str(error) if not path else f"parameter scenario: {error}") from None
+    return scenario
 
 
 def _flat_config(config: TwinConfig) -> dict[str, Any]:

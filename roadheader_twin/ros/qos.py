@@ -50,6 +50,17 @@ def keep_all_reliable() -> QoSProfile:
     )
 
 
+def latched_events() -> QoSProfile:
+    """Reliable, keep all, transient local: an event topic whose every message a reader joining late still
+    gets (operating_point/applied: the rotor simulator needs each change before the block it concerns)."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL,
+        depth=1,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
+
+
 def profile(kind: str, fast: bool) -> QoSProfile:
     """The QoS that publishers and the pipeline's own subscriptions of a topic kind use."""
     if kind not in KINDS:

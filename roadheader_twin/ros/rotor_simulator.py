@@ -10,6 +10,10 @@ Faults switch on while it runs through the parameter `faults` (a string array of
 request is refused with its one-line reason; an accepted one takes effect at the next load block (lost picks on
 the load blocks, the other faults in the integrator: RotorIntegrator.set_faults) and is published as JSON on
 /roadheader/fault_events, which the recorder records (model.fault_switch, docs/faults.md).
+
+Operating point (docs/sync.md): the `scenario` parameter's changes, and the live changes the load generator
+announces on operating_point/applied (transient local, so none is missed); a CuttingLoad made with more live
+changes than this node has seen (its frame id says how many) waits for their events.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # type: ignore[import-untyped]
 from rclpy.parameter import Parameter
-from roadheader_twin_msgs.msg import CuttingLoad, RotorState
+from roadheader_twin_msgs.msg import CuttingLoad, OperatingPoint, RotorState
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
@@ -29,9 +33,13 @@ from roadheader_twin import topics
 from roadheader_twin.blocks import LoadBlock, StateBlock
 from roadheader_twin.errors import ConfigError, SimulationDivergedError
 from roadheader_twin.io.wire.messages import clock_fields, load_block_from_msg, rotor_state_fields
+from roadheader_twin.io.wire.operating import event_from_msg, live_changes_of
 from roadheader_twin.model.fault_switch import FaultSwitch
+from roadheader_twin.model.scenario import apply_scenario
+from roadheader_twin.model.schedule import ScheduleError
 from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
 from roadheader_twin.model.warmup import compile_kernels
+from roadheader_twin.ros import qos
 from roadheader_twin.ros.common import POLL_S, BlockStage, StageFailedError, run_node
 from roadheader_twin.ros.params import ParamSpec, positive
 
@@ -46,6 +54,11 @@ class RotorSimulatorNode(BlockStage):
     def __init__(self) -> None:
         super().__init__(NAME, topics.CUTTING_LOAD, CuttingLoad, load_block_from_msg)
         self.integrator = RotorIntegrator(self.settings.config)
+        apply_scenario(self.integrator.schedule, self.settings.scenario)
+        self.live_changes = 0  # live operating-point changes taken from operating_point/applied
+        self.create_subscription(
+            OperatingPoint, topics.relative(topics.OPERATING_POINT_APPLIED), self._on_change, qos.latched_events()
+        )
         jit_s = compile_kernels(self.settings.config, self.integrator.rotor)  # before any reader can wait on us
         self.get_logger().info(f"kernels ready in {jit_s:.2f} s")
         self.tick_ns = round(1e9 / self.settings.node["clock_rate"])
@@ -63,6 +76,23 @@ class RotorSimulatorNode(BlockStage):
         self.add_on_set_parameters_callback(self._on_fault_request)
         if not self.fast:
             self.create_timer(POLL_S, self._release_ticks, clock=self.steady)
+
+    def _on_change(self, msg: Any) -> None:
+        """An accepted live change of the load generator: the same change in this node's schedule."""
+        first, point, ramp_s, source, request_id, accepted = event_from_msg(msg)
+        if not accepted or source == "scenario":  # refused, or one of the run's own scenario changes
+            return
+        try:
+            self.integrator.schedule.add(first, point, ramp_s, source, request_id)
+        except ScheduleError as error:
+            self.fail(StageFailedError(f"operating_point/applied: load sample {first}: {error}"))
+            return
+        self.live_changes += 1
+        self.pump()
+
+    def can_take(self, msg: Any) -> bool:
+        """A CuttingLoad waits until the live changes it was made with have arrived."""
+        return live_changes_of(str(msg.header.frame_id)) <= self.live_changes
 
     def check_first(self, block: LoadBlock) -> None:
         """The rotor starts from rest at load sample 0: it cannot join a run in progress."""

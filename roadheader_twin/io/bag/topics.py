@@ -46,6 +46,8 @@ TWIN_TOPICS: dict[str, tuple[str, Qos]] = {
     topics.SPECTRUM: (topics.SPECTRUM_TYPE, RELIABLE_QOS),
     topics.DIAGNOSTICS: (topics.DIAGNOSTICS_TYPE, RELIABLE_QOS),
     topics.FAULT_EVENTS: (topics.FAULT_EVENTS_TYPE, RELIABLE_QOS),  # the rotor simulator's live faults
+    topics.OPERATING_POINT: (topics.OPERATING_POINT_TYPE, RELIABLE_QOS),  # requests (docs/sync.md)
+    topics.OPERATING_POINT_APPLIED: (topics.OPERATING_POINT_TYPE, RELIABLE_QOS),  # the load generator's events
 }
 
 
