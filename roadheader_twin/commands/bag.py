@@ -193,3 +193,6 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     where.add_argument("--no-backup", action="store_true",
                        help="do not keep replaced files as <name>.orig (default: keep them)")
     repair.set_defaults(handler=cmd_repair)
+    from roadheader_twin.commands.bag_scenario import register as register_scenario
+
+    register_scenario(bag_sub)

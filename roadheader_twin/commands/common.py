@@ -10,7 +10,6 @@ import argparse
 import math
 import os
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 from roadheader_twin.errors import PathError

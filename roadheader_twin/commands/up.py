@@ -14,7 +14,7 @@ import argparse
 import math
 from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, tcp_port
+from roadheader_twin.commands.common import add_config_options, add_scenario_option, positive_float, tcp_port
 
 
 def duration_or_unbounded(text: str) -> float:
@@ -52,6 +52,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         dashboard=args.dashboard,
         dashboard_ports=(args.dashboard_port, args.http_port),
         monitor_params=list(args.monitor_params),
+        scenario=args.scenario,
     )
     return run_bringup(options).exit_code
 
@@ -65,6 +66,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "2 bad input, 3 diverged, 130 interrupted",
     )
     add_config_options(up)
+    add_scenario_option(up)
     up.add_argument(
         "--duration",
         type=duration_or_unbounded,

@@ -189,7 +189,7 @@ class OperatingSchedule:
         for k, change in enumerate(self.changes):
             end = self.changes[k + 1].first_index if k + 1 < len(self.changes) else None
             ramp_end = change.first_index + change.ramp_samples
-            marks = list(range(change.first_index, ramp_end, REGIME_SAMPLES)) + [ramp_end]
+            marks = [*range(change.first_index, ramp_end, REGIME_SAMPLES), ramp_end]
             starts += [m for m in marks if end is None or m < end]
         return sorted(set(starts))
 

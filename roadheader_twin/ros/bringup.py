@@ -48,6 +48,7 @@ import yaml
 
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
+from roadheader_twin.model.scenario import check_scenario, read_scenario
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
 
 PRODUCERS = STAGES  # start order: downstream first
@@ -85,6 +86,7 @@ class BringupOptions:
     dashboard: bool = False  # also run the monitor node and `roadheader-twin dashboard` (docs/monitoring.md)
     dashboard_ports: tuple[int, int] = (8765, 8080)  # WebSocket, page
     monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
+    scenario: Path | None = None  # YAML of timed operating points (up --scenario, docs/sync.md)
 
 
 @dataclass
@@ -200,6 +202,7 @@ def params_document(options: BringupOptions) -> dict[str, Any]:
         "random": options.random,
         "mode": options.mode,
         "overrides": list(options.overrides),
+        "scenario": str(Path(options.scenario).resolve()) if options.scenario is not None else "",
         "extra_subscribers": 1 if options.record_dir is not None else 0,
         "wait_timeout": float(options.ready_timeout),
     }
@@ -406,6 +409,8 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
             "--duration inf --mode fast: an unbounded run is paced only (fast mode needs a finite duration)"
         )
     config = load_config(options.condition, options.overrides)  # fail fast, one line, exit 2
+    if options.scenario is not None:  # the nodes check it too; here it is one line before anything starts
+        check_scenario(config, read_scenario(Path(options.scenario)), f"--scenario {options.scenario}")
     if options.monitor_params:
         if not options.dashboard:
             raise ArgumentError("--monitor-param needs --dashboard (the monitor runs with the dashboard)")

@@ -22,7 +22,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from roadheader_twin_msgs.msg import AccelerationBlock, CuttingLoad, RotorState
+from roadheader_twin_msgs.msg import AccelerationBlock, CuttingLoad, OperatingPoint, RotorState
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
@@ -43,6 +43,7 @@ TOPIC_TYPES: dict[str, tuple[type[Any], str]] = {
     topics.ACCELERATION: (AccelerationBlock, "stream"),
     topics.CLOCK: (Clock, "clock"),
     topics.FAULT_EVENTS: (String, "block"),  # the rotor simulator waits for a reader of its fault events too
+    topics.OPERATING_POINT_APPLIED: (OperatingPoint, "block"),  # the load generator's events (docs/sync.md)
     **{topics.imu_topic(p): (Imu, "mirror") for p in IMU_POINTS},
 }
 

@@ -1,8 +1,9 @@
 """The three node processes over real DDS in fast mode reproduce `roadheader_twin.simulate.run` exactly.
 
 One run of the pipeline (1.5 s + 0.5 s warm-up, fp6, seed 3) per variant is shared by the tests of this module:
-the MODEL.md defaults, and the cantilever shell (shell.enabled, 11 DOFs, the shell.* and cutting_arm.ay
-channels) with a sensor point added by override. A collector in the test process subscribes to every topic
+the MODEL.md defaults, the cantilever shell (shell.enabled, 11 DOFs, the shell.* and cutting_arm.ay
+channels) with a sensor point added by override, and a scenario (a speed ramp with a rock step, then a swing
+step inside a block: the nodes' `scenario` parameter, docs/sync.md). A collector in the test process subscribes to every topic
 (each node waits for it: extra_subscribers=1), and what it received is compared bit for bit with the offline
 driver and the offline sensor model.
 """
@@ -30,6 +31,8 @@ from roadheader_twin.io.wire.messages import (
     wrench_fields,
 )
 from roadheader_twin.model.integrator import concatenate_states
+from roadheader_twin.model.loads import operating_schedule
+from roadheader_twin.model.scenario import apply_scenario, read_scenario
 from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
 from roadheader_twin.simulate import SimulationResult, run
 
@@ -37,20 +40,41 @@ pytestmark = pytest.mark.dds
 
 DURATION = 1.5  # s analysed (+ 0.5 s warm-up)
 SEED = 3
-VARIANTS = {
-    "default": (),
-    "shell": ("shell.enabled=true", "sensor_points.mid.ax.x2=0.5", "sensor_points.mid.ax.xs=0.5"),
+SCENARIO = "- {t: 0.4, ramp_s: 0.5, speed_rpm: 40, rock_f: 8}\n- {t: 1.13, swing_m_per_min: 1.2}\n"
+VARIANTS: dict[str, tuple[tuple[str, ...], str | None]] = {
+    "default": ((), None),
+    "shell": (("shell.enabled=true", "sensor_points.mid.ax.x2=0.5", "sensor_points.mid.ax.xs=0.5"), None),
+    "scenario": ((), SCENARIO),
 }
 
 
 @pytest.fixture(scope="module", params=list(VARIANTS))
-def overrides(request: pytest.FixtureRequest) -> tuple[str, ...]:
-    """--set overrides of the variant (the nodes get them as their `overrides` parameter)."""
-    return VARIANTS[request.param]
+def variant(request: pytest.FixtureRequest) -> str:
+    """The variant's name."""
+    return str(request.param)
 
 
 @pytest.fixture(scope="module")
-def fast_run(tmp_path_factory: pytest.TempPathFactory, overrides: tuple[str, ...]) -> dict[str, Any]:
+def overrides(variant: str) -> tuple[str, ...]:
+    """--set overrides of the variant (the nodes get them as their `overrides` parameter)."""
+    return VARIANTS[variant][0]
+
+
+@pytest.fixture(scope="module")
+def scenario_file(variant: str, tmp_path_factory: pytest.TempPathFactory) -> Path | None:
+    """The variant's scenario as a file (the nodes' `scenario` parameter), None without one."""
+    text = VARIANTS[variant][1]
+    if text is None:
+        return None
+    path = tmp_path_factory.mktemp("scenario") / "scenario.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def fast_run(
+    tmp_path_factory: pytest.TempPathFactory, overrides: tuple[str, ...], scenario_file: Path | None
+) -> dict[str, Any]:
     """The pipeline run once in fast mode, everything the collector saw, the node summaries."""
     dds_helpers.ensure_interfaces_built()
     out = tmp_path_factory.mktemp("fast")
@@ -59,6 +83,8 @@ def fast_run(tmp_path_factory: pytest.TempPathFactory, overrides: tuple[str, ...
                               "wait_timeout": 60.0}
     if overrides:
         params["overrides"] = "[" + ", ".join(f"'{o}'" for o in overrides) + "]"
+    if scenario_file is not None:
+        params["scenario"] = str(scenario_file)
     with pipeline_helpers.collector(domain, list(pipeline_helpers.TOPIC_TYPES), fast=True) as c:
         results = pipeline_helpers.run_pipeline(domain, params, out)
         dds_helpers.wait_until(lambda: True, 0.1, "settle")
@@ -68,9 +94,10 @@ def fast_run(tmp_path_factory: pytest.TempPathFactory, overrides: tuple[str, ...
 
 
 @pytest.fixture(scope="module")
-def offline(overrides: tuple[str, ...]) -> SimulationResult:
-    """`roadheader-twin simulate` of the same condition, overrides, seed and duration."""
-    return run(load_config("fp6", overrides), SEED, DURATION)
+def offline(overrides: tuple[str, ...], scenario_file: Path | None) -> SimulationResult:
+    """`roadheader-twin simulate` of the same condition, overrides, scenario, seed and duration."""
+    scenario = read_scenario(scenario_file) if scenario_file is not None else ()
+    return run(load_config("fp6", overrides), SEED, DURATION, scenario=scenario)
 
 
 def test_nodes_exit_cleanly(fast_run: dict[str, Any]) -> None:
@@ -182,3 +209,18 @@ def test_concatenate_empty_marker_is_harmless() -> None:
     """An end-of-run marker (empty block at the next index) joins a record without changing it."""
     empty = concatenate_states([], 1e-4, 5)
     assert len(empty) == 0 and empty.first_index == 5
+
+
+def test_scenario_changes_are_announced(fast_run: dict[str, Any], offline: SimulationResult, variant: str) -> None:
+    """Each scenario change is an accepted event on operating_point/applied, stamped at its load sample."""
+    events = fast_run["messages"].get(topics.OPERATING_POINT_APPLIED, [])
+    schedule = operating_schedule(offline.config)
+    changes = apply_scenario(schedule, offline.scenario)
+    assert len(changes) == (2 if variant == "scenario" else 0)
+    assert [(e.first_load_index, e.accepted, e.source, e.speed_rpm, e.rock_f) for e in events] == [
+        (c.first_index, True, "scenario", c.target.speed_rpm, c.target.rock_f) for c in changes
+    ]
+    dt = offline.config.load.dt
+    assert [e.header.stamp.sec * 10**9 + e.header.stamp.nanosec for e in events] == [
+        round(c.first_index * dt * 1e9) for c in changes
+    ]
