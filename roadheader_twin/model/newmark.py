@@ -180,9 +180,8 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool, scheduled: bool = Fa
                 wt = omega * t
             # A-N3: angles of this step from the previous step's torsional perturbations.
             theta = wt + q[HEAD_ANGLE_DOF]
-            head_load(theta, zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, step_par if scheduled else par,
-                      head)
-            external_force(step_par if scheduled else par, head, fext)
+            head_load(theta, zfac, yfac, row, w, beta_cos, beta_sin, beta0, radius, step_par, head)
+            external_force(step_par, head, fext)
             if scheduled:  # the nominal rotation's angular acceleration on every torsional inertia (S-O5)
                 fext[PHI2] = 0.0  # the one torsional entry external_force leaves as it is
                 for i in TORSION_DOFS:
