@@ -43,6 +43,7 @@ from roadheader_twin.calibrate.parameters import FitParameter
 from roadheader_twin.calibrate.targets import PAPER, Targets
 from roadheader_twin.calibrate.task import evaluate_features, feature_column
 from roadheader_twin.channels import FloatArray
+from roadheader_twin.model.scenario import ScenarioStep
 from roadheader_twin.sweep.design import RunTable, SweepSettings, build_table, config_digest, design_from_points
 from roadheader_twin.sweep.engine import SweepEngine
 from roadheader_twin.sweep.task import Row
@@ -94,6 +95,7 @@ class Problem:
     duration: float
     random: bool = True
     entries: tuple[Entry, ...] = field(default=())
+    scenario: tuple[ScenarioStep, ...] = ()  # operating-point changes of every run (--scenario, docs/sync.md)
 
     def values(self, u: FloatArray) -> dict[str, float]:
         """Parameter values (key -> value in its unit) at normalised coordinates u."""
@@ -204,7 +206,7 @@ def run_table(problem: Problem, parameter_sets: Sequence[dict[str, Any]]) -> Run
     """The validated run table of parameter sets x the problem's seeds (DesignError before any run)."""
     design = design_from_points(problem.condition, problem.overrides, parameter_sets)
     settings = SweepSettings(problem.condition, problem.overrides, problem.duration, problem.random, None,
-                             config_digest(problem.condition))
+                             config_digest(problem.condition), problem.scenario)
     return build_table(settings, design, problem.seeds)
 
 

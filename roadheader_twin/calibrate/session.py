@@ -47,6 +47,7 @@ from roadheader_twin.calibrate.uncertainty import (
 )
 from roadheader_twin.config import TwinConfig, load_config, with_values
 from roadheader_twin.errors import PathError, TwinError
+from roadheader_twin.model.scenario import ScenarioStep
 from roadheader_twin.model.step_control import resolve_step
 from roadheader_twin.sweep.design import STEP_DEFAULT
 from roadheader_twin.sweep.engine import SweepEngine
@@ -78,6 +79,7 @@ class CalibrationRequest:
     starts: int = 1
     max_steps: int = MAX_STEPS
     progress: bool = True
+    scenario: tuple[ScenarioStep, ...] = ()  # operating-point changes of every run (--scenario, docs/sync.md)
 
 
 @dataclass
@@ -130,7 +132,7 @@ def prepare(request: CalibrationRequest) -> tuple[Problem, TwinConfig, dict[str,
         raise CalibrationError(f"--reference {request.reference}: nothing to fit (no statistics, no spectra)")
     step_overrides, step = _pinned_step(config)
     problem = Problem(parameters, targets, tuple(range(1, request.seeds + 1)), request.condition,
-                      (*request.overrides, *step_overrides), request.duration, True, entries)
+                      (*request.overrides, *step_overrides), request.duration, True, entries, request.scenario)
     return problem, config, step
 
 

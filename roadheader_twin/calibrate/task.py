@@ -39,7 +39,7 @@ def evaluate_features(features: FeatureSpec, settings: SweepSettings, spec: RunS
                 "status": "ok", "reason": ""}
     try:
         config = _config(settings.condition, tuple(settings.run_overrides(spec.param_dict())))
-        result = run(config, spec.seed, settings.duration, random=settings.random)
+        result = run(config, spec.seed, settings.duration, random=settings.random, scenario=settings.scenario)
         if result.diverged is not None:
             row.update(status="diverged", reason=one_line(result.diverged))
         else:

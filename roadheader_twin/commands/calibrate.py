@@ -6,7 +6,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, positive_int
+from roadheader_twin.commands.common import (
+    add_config_options,
+    add_scenario_option,
+    positive_float,
+    positive_int,
+    run_scenario,
+)
 from roadheader_twin.commands.compare import channel_map
 
 DEFAULT_SEEDS = 4
@@ -15,11 +21,13 @@ DEFAULT_SEEDS = 4
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Validate everything, fit, write DIR/calibrated.yaml, DIR/calibration.json and DIR/report.html."""
     from roadheader_twin.calibrate.session import CalibrationRequest, calibrate
+    from roadheader_twin.config import load_config
 
     request = CalibrationRequest(
         condition=args.condition, reference=args.reference, out=Path(args.out), overrides=tuple(args.overrides),
         mapping=tuple(args.map), fits=tuple(args.fit), seeds=args.seeds, duration=args.duration,
         workers=args.workers, scheduler=args.scheduler, starts=args.starts, max_steps=args.max_steps,
+        scenario=run_scenario(args, load_config(args.condition, args.overrides)),
     )
     outcome = calibrate(request)
     summary = outcome.files["summary"]
@@ -41,6 +49,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the calibrate subcommand."""
     cal = sub.add_parser("calibrate", help="fit the twin's parameters to the paper or a measurement (Dask)")
     add_config_options(cal)
+    add_scenario_option(cal)
     cal.add_argument("--reference", required=True, help="paper (Tables 2-3 of the fp6 wall test) or a measurement "
                      "file compare reads (.uff .unv .58 .mat .csv)")
     cal.add_argument("--map", type=channel_map, action="append", default=[], metavar="TWIN=MEASURED",

@@ -6,13 +6,20 @@ import argparse
 import sys
 from pathlib import Path
 
-from roadheader_twin.commands.common import add_config_options, positive_float, positive_int
+from roadheader_twin.commands.common import (
+    add_config_options,
+    add_scenario_option,
+    positive_float,
+    positive_int,
+    run_scenario,
+)
 
 DEFAULT_SEEDS = "1-10"
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Validate the whole design, then run what DIR does not hold yet and write the results."""
+    from roadheader_twin.config import load_config
     from roadheader_twin.errors import PathError
     from roadheader_twin.sweep.design import SweepSettings, build_design, build_table, config_digest, parse_seeds
     from roadheader_twin.sweep.engine import SweepEngine
@@ -32,6 +39,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         random=not args.no_random,
         timeseries_dir=str((out / TIMESERIES).resolve()) if args.keep_timeseries else None,
         config_digest=config_digest(args.condition),
+        scenario=run_scenario(args, load_config(args.condition, args.overrides)),
     )
     table = build_table(settings, design, seeds)
     with SweepEngine(args.workers, args.scheduler) as engine:
@@ -72,6 +80,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the sweep subcommand."""
     sweep = sub.add_parser("sweep", help="Monte Carlo runs and parameter sweeps on Dask (runs.parquet, report)")
     add_config_options(sweep)
+    add_scenario_option(sweep)
     sweep.add_argument("--seeds", default=DEFAULT_SEEDS, help=f"seeds, e.g. 1-1000 or 1,2,7 (default {DEFAULT_SEEDS})")
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=v1,v2,...",
                        help="full product of these values of a configuration key (repeatable)")

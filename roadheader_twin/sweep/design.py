@@ -41,6 +41,7 @@ from roadheader_twin.config import (
     yaml_load,
 )
 from roadheader_twin.errors import ConfigError
+from roadheader_twin.model.scenario import ScenarioStep
 
 STEP_DEFAULT = "integrator.step_control=period_error"  # sweeps use the accuracy-controlled step unless --set
 SAMPLE_SEED = 20220083  # generator seed of --sample designs (Actuators 2022, 11, 83): fixed for reproducibility
@@ -63,6 +64,7 @@ class SweepSettings:
     random: bool = True
     timeseries_dir: str | None = None  # where workers write each run's timeseries.npz (--keep-timeseries)
     config_digest: str = ""  # sha256 of the condition's YAML files, so edited files are not silently reused
+    scenario: tuple[ScenarioStep, ...] = ()  # operating-point changes of every run (--scenario, docs/sync.md)
 
     def run_overrides(self, params: Mapping[str, Any]) -> list[str]:
         """The `--set` list of one run: the sweep's step default, the user's overrides, then the point."""
@@ -350,6 +352,7 @@ def run_key(settings: SweepSettings, params: Sequence[tuple[str, Any]], seed: in
             settings.random,
             sorted((k, format_value(v)) for k, v in params),
             seed,
+            *([[s.as_dict() for s in settings.scenario]] if settings.scenario else []),  # none: the keys as before
         ]
     )
     return hashlib.sha256(payload.encode("utf-8")).hexdigest()[:16]

@@ -168,7 +168,7 @@ def evaluate_run(settings: SweepSettings, spec: RunSpec) -> Row:
     row = empty_row(spec, "ok", "")
     try:
         config = _config(settings.condition, tuple(settings.run_overrides(spec.param_dict())))
-        result = run(config, spec.seed, settings.duration, random=settings.random)
+        result = run(config, spec.seed, settings.duration, random=settings.random, scenario=settings.scenario)
         measure(result, row)
         if settings.timeseries_dir is not None:
             from roadheader_twin.output import write_timeseries
