@@ -23,7 +23,26 @@ import numpy.typing as npt
 
 from roadheader_twin.config import BearingConfig, FaultsConfig, TwinConfig
 from roadheader_twin.model.jit import jit_inline
-from roadheader_twin.model.slots import N_FAULT_PAR
+from roadheader_twin.model.slots import (  # the slots of the fault parameter vector `fault_par`
+    F_DENT_ANGLE,
+    F_DENT_BEARING,
+    F_DENT_DEPTH,
+    F_DENT_HALF,
+    F_DENT_ONSET,
+    F_DENT_PROFILE,
+    F_DENT_RACE,
+    F_SPL_DEPS,
+    F_SPL_LOSS,
+    F_SPL_ONSET,
+    F_UNB_ANGLE,
+    F_UNB_ME,
+    F_UNB_ONSET,
+    F_WEAR_BEARING,
+    F_WEAR_FINAL,
+    F_WEAR_ONSET,
+    F_WEAR_RATE,
+    N_FAULT_PAR,
+)
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
@@ -33,11 +52,6 @@ RECTANGULAR, COSINE = 0, 1  # dent profiles (F-D6)
 OUTER, INNER = 0, 1  # races (F-D2)
 NO_BEARING = -1.0  # the bearing slot of a fault that is off
 
-# Slots of the fault parameter vector `fault_par` the compiled kernel reads (the one home of fault scalars).
-F_WEAR_BEARING, F_WEAR_RATE, F_WEAR_FINAL, F_WEAR_ONSET = 0, 1, 2, 3  # bearing row (or -1), m/s, m, s
-F_DENT_BEARING, F_DENT_RACE, F_DENT_DEPTH, F_DENT_HALF, F_DENT_ANGLE, F_DENT_PROFILE, F_DENT_ONSET = range(4, 11)
-F_UNB_ME, F_UNB_ANGLE, F_UNB_ONSET = 11, 12, 13  # kg*m, rad, s
-F_SPL_LOSS, F_SPL_DEPS, F_SPL_ONSET = 14, 15, 16  # -, -, s (N_FAULT_PAR = 17 slots, slots.py)
 
 
 def bearing_config(config: TwinConfig, name: str) -> BearingConfig:

@@ -12,6 +12,7 @@ position: Zbar_i = Z_ref cos(beta_rel) (A-L2, A-G6), Ybar_i = k_Y Zbar_i (A-L3).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import deque
 from dataclasses import dataclass, field, replace
@@ -399,12 +400,12 @@ class LoadGenerator:
     def _regime_factors(self, first: int, stop: int) -> tuple[Float32Array, Float32Array]:
         """The factors of samples first .. stop-1 by regime (S-O5b): the condition's before the first change,
         then each regime's own draw (default_rng([seed, regime start]), REGIME_SAMPLES per chunk)."""
-        starts = [r for r in self.schedule.regime_starts()]
+        starts = self.schedule.regime_starts()
         cuts = sorted({first, stop, *(r for r in starts if first < r < stop)})
         parts: list[tuple[Float32Array, Float32Array]] = []
-        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        for a, b in itertools.pairwise(cuts):
             owner = max((r for r in starts if r <= a), default=None)
-            if owner is None or self.factors is None and self.stream is None:
+            if owner is None or (self.factors is None and self.stream is None):
                 parts.append(self._factors(a, b))
                 continue
             stream = self._regimes.get(owner)

@@ -3,9 +3,9 @@
 One run of the pipeline (1.5 s + 0.5 s warm-up, fp6, seed 3) per variant is shared by the tests of this module:
 the MODEL.md defaults, the cantilever shell (shell.enabled, 11 DOFs, the shell.* and cutting_arm.ay
 channels) with a sensor point added by override, and a scenario (a speed ramp with a rock step, then a swing
-step inside a block: the nodes' `scenario` parameter, docs/sync.md). A collector in the test process subscribes to every topic
-(each node waits for it: extra_subscribers=1), and what it received is compared bit for bit with the offline
-driver and the offline sensor model.
+step inside a block: the nodes' `scenario` parameter, docs/sync.md). A collector in the test process subscribes
+to every topic (each node waits for it: extra_subscribers=1), and what it received is compared bit for bit with
+the offline driver and the offline sensor model.
 """
 
 from __future__ import annotations
