@@ -43,6 +43,7 @@
     condition: fp6            # fp6, fp10 or an overlay YAML file on config/xtr260.yaml
     overrides: []             # KEY=VALUE configuration overrides, as roadheader-twin --set
     seed: 1                   # random seed of the pick loads and the sensor noise (A-N5)
+    scenario: ""              # YAML file of timed operating points (docs/sync.md); "": the condition's, if any
     duration: 20.0            # s of analysed sim time; the run is integrator.warmup + duration
     random: true              # false: drive with the mean pick loads
     mode: paced               # paced (sim time at real_time_factor x wall clock) or fast (lock-step)

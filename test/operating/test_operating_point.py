@@ -132,3 +132,23 @@ def test_late_changes_are_refused() -> None:
     schedule.theta(0, 8000)
     with pytest.raises(ScheduleError, match="already computed"):
         schedule.add(5000, OperatingPoint(45.0, 1.5, 6.0), 0.0)
+
+
+def test_a_scenario_run_is_the_fixed_run_until_its_first_change() -> None:
+    """Bit for bit up to the block before the first change (the condition's factors, the fixed-point loop)."""
+    from roadheader_twin.simulate import run
+
+    config = load_config("fp6")
+    scenario = (ScenarioStep(t=0.23, ramp_s=0.1, speed_rpm=45.0, rock_f=7.0),)
+    changed = run(config, 2, 0.5, scenario=scenario)
+    fixed = run(config, 2, 0.5)
+    first = apply_scenario(operating_schedule(config), scenario)[0].first_index
+    block_start = first // 400 * 400  # the rotor's window reaches the change from the block that holds it
+    n_out = (block_start - 1) * 10 // 4 + 1  # states up to the last step of the block before
+    a, b = changed.state(), fixed.state()
+    assert a.q[:n_out].tobytes() == b.q[:n_out].tobytes()
+    assert a.q[n_out + 400:].tobytes() != b.q[n_out + 400:].tobytes()
+    loads_a = np.concatenate([blk.z_factor for blk in changed.loads])
+    loads_b = np.concatenate([blk.z_factor for blk in fixed.loads])
+    assert loads_a[:first].tobytes() == loads_b[:first].tobytes()
+    assert loads_a[first:].tobytes() != loads_b[first:].tobytes()  # a new draw from the change on (S-O5b)
