@@ -18,7 +18,7 @@ from dataclasses import dataclass
 MSG_PACKAGE = "roadheader_twin_msgs"
 NAMESPACE = "/roadheader"  # default namespace of the twin's nodes
 MACHINE_NAMESPACE = "/machine"  # namespace of the machine's own data (telemetry, its accelerations)
-KINDS = ("block", "stream", "mirror", "clock", "event")  # QoS kinds (ros/qos.py, io/bag/topics.py)
+KINDS = ("block", "stream", "mirror", "clock", "event", "latched")  # QoS kinds (ros/qos.py, io/bag/topics.py)
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ class TopicSpec:
     @property
     def waits_for_readers(self) -> bool:
         """False for an event topic: its publisher starts without waiting for readers."""
-        return self.kind != "event"
+        return self.kind not in ("event", "latched")
 
 
 _NAMESPACE_RE = re.compile(r"(/[A-Za-z][A-Za-z0-9_]*)+")
@@ -105,7 +105,7 @@ SPECS: tuple[TopicSpec, ...] = (
               "one per channel pair and machine window: machine - twin (docs/sync.md)"),
     TopicSpec("operating_point", f"{MSG_PACKAGE}/msg/OperatingPoint", "event", "a user or the telemetry follower",
               "requests: a new operating point, applied at the next block boundary"),
-    TopicSpec("operating_point/applied", f"{MSG_PACKAGE}/msg/OperatingPoint", "event", "load_generator",
+    TopicSpec("operating_point/applied", f"{MSG_PACKAGE}/msg/OperatingPoint", "latched", "load_generator",
               "one event per request (applied or refused), stamped in sim time"),
     TopicSpec("estimated_load", f"{MSG_PACKAGE}/msg/LoadEstimate", "block", "load_estimator",
               "one per AccelerationBlock: head force with its covariance"),

@@ -13,6 +13,7 @@ from roadheader_twin.calibrate.objective import Candidate, Problem
 from roadheader_twin.calibrate.optimizer import MAX_STEPS, FitResult
 from roadheader_twin.calibrate.uncertainty import Covariance, ParameterEstimate
 from roadheader_twin.config import TwinConfig
+from roadheader_twin.model.scenario import ScenarioStep
 from roadheader_twin.sweep.task import Row
 
 __all__ = ["CalibrationOutcome", "CalibrationRequest"]
@@ -35,6 +36,7 @@ class CalibrationRequest:
     starts: int = 1
     max_steps: int = MAX_STEPS
     progress: bool = True
+    scenario: tuple[ScenarioStep, ...] = ()  # operating-point changes of every run (--scenario, docs/sync.md)
 
 
 @dataclass

@@ -94,7 +94,7 @@ def prepare(request: CalibrationRequest) -> tuple[Problem, TwinConfig, dict[str,
         raise CalibrationError(f"--reference {request.reference}: nothing to fit (no statistics, no spectra)")
     step_overrides, step = _pinned_step(config)
     problem = Problem(parameters, targets, tuple(range(1, request.seeds + 1)), request.condition,
-                      (*request.overrides, *step_overrides), request.duration, True, entries)
+                      (*request.overrides, *step_overrides), request.duration, True, entries, request.scenario)
     return problem, config, step
 
 

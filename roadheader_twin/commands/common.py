@@ -11,6 +11,7 @@ import math
 import re
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from roadheader_twin.checks import (
     MIN_ANALYSED_SAMPLES,
@@ -29,6 +30,10 @@ __all__ = [  # the checks live in roadheader_twin.checks; the commands take them
     "out_path", "positive_float", "positive_int", "prepare_out_dir", "probe", "regex", "ros_name",
     "scheduler_address", "seed", "tcp_port",
 ]
+
+if TYPE_CHECKING:
+    from roadheader_twin.config import TwinConfig
+    from roadheader_twin.model.scenario import Scenario
 
 SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the nodes' seed) are int64
 
@@ -55,6 +60,33 @@ def condition_name(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("must not be empty (fp6, fp10, base or a YAML file)")
     return text
+def add_scenario_option(parser: argparse.ArgumentParser) -> None:
+    """--scenario: operating-point changes during the run (docs/sync.md)."""
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="YAML list of timed operating points, e.g. [{t: 10, ramp_s: 1, speed_rpm: 27, rock_f: 10}] "
+        "(t: analysed s; default: the condition's scenario: section, if any)",
+    )
+
+
+def run_scenario(args: argparse.Namespace, config: TwinConfig) -> Scenario:
+    """The run's scenario: --scenario FILE, else the condition's `scenario:` section; checked against the
+    configuration before any work (ConfigError, one line)."""
+    from roadheader_twin.config.loading import resolve_condition
+    from roadheader_twin.model.scenario import check_scenario, condition_scenario, read_scenario
+
+    path = getattr(args, "scenario", None)
+    if path is not None:
+        scenario = read_scenario(path)
+        source = f"--scenario {path}"
+    else:
+        scenario = condition_scenario(resolve_condition(args.condition)[1:])
+        source = f"--condition {args.condition}"
+    check_scenario(config, scenario, source)
+    return scenario
 
 
 def positive_float(text: str) -> float:

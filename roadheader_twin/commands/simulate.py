@@ -7,11 +7,13 @@ import json
 
 from roadheader_twin.commands.common import (
     add_config_options,
+    add_scenario_option,
     check_out_dir,
     check_run_size,
     out_path,
     positive_float,
     prepare_out_dir,
+    run_scenario,
     seed,
 )
 
@@ -25,6 +27,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from roadheader_twin.simulate import run
 
     config = load_config(args.condition, args.overrides)
+    scenario = run_scenario(args, config)
     check_out_dir(args.out, outputs=OUTPUT_FILES)  # before the run: an unusable --out must not cost it
     check_run_size(config, args.duration)
     out = prepare_out_dir(args.out, outputs=OUTPUT_FILES)
@@ -32,7 +35,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise PathError(out / BAG, "exists already (an earlier run?): choose another --out, remove it or --no-bag")
     total = config.integrator.warmup + args.duration
     with Progress("simulate", total, enabled=total >= 2.0) as progress:
-        result = run(config, args.seed, args.duration, random=not args.no_random, progress=progress.update)
+        result = run(config, args.seed, args.duration, random=not args.no_random, progress=progress.update,
+                     scenario=scenario)
         progress.close(failed=result.diverged is not None)  # a diverged run: its error is the one line left
     data = write_simulation(result, out, bag=not args.no_bag)
     if result.diverged is not None:
@@ -76,6 +80,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the subcommands of this module."""
     simulate = sub.add_parser("simulate", help="offline simulation: time series, summary.json, bag")
     add_config_options(simulate)
+    add_scenario_option(simulate)
     simulate.add_argument("--duration", type=positive_float, default=20.0, help="analysed time in s (default 20)")
     simulate.add_argument("--seed", type=seed, default=1, help="random seed >= 0 (A-N5, default 1)")
     simulate.add_argument("--out", type=out_path, required=True, help="output folder (created; files in it replaced)")

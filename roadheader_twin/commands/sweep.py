@@ -7,11 +7,13 @@ import sys
 
 from roadheader_twin.commands.common import (
     add_config_options,
+    add_scenario_option,
     check_out_dir,
     check_run_size,
     out_path,
     positive_float,
     positive_int,
+    run_scenario,
     scheduler_address,
 )
 
@@ -47,6 +49,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         random=not args.no_random,
         timeseries_dir=str((out / TIMESERIES).resolve()) if args.keep_timeseries else None,
         config_digest=config_digest(args.condition),
+        scenario=run_scenario(args, load_config(args.condition, args.overrides)),
     )
     table = build_table(settings, design, seeds)
     with SweepEngine(args.workers, args.scheduler) as engine:
@@ -88,6 +91,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the sweep subcommand."""
     sweep = sub.add_parser("sweep", help="Monte Carlo runs and parameter sweeps on Dask (runs.parquet, report)")
     add_config_options(sweep)
+    add_scenario_option(sweep)
     sweep.add_argument("--seeds", default=DEFAULT_SEEDS, help=f"seeds, e.g. 1-1000 or 1,2,7 (default {DEFAULT_SEEDS})")
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=v1,v2,...",
                        help="full product of these values of a configuration key (repeatable)")

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from roadheader_twin.commands.common import (
     add_config_options,
+    add_scenario_option,
     check_out_dir,
     domain_id,
     out_path,
@@ -110,6 +111,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         machine_seed=args.machine_seed,
         machine_overrides=list(args.machine_overrides),
         machine_pairs=args.machine_pairs,
+        scenario=args.scenario,
     )
     return run_bringup(options).exit_code
 
@@ -123,6 +125,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "2 bad input, 3 diverged, 130 interrupted",
     )
     add_config_options(up)
+    add_scenario_option(up)
     up.add_argument(
         "--duration",
         type=duration_or_unbounded,

@@ -12,7 +12,14 @@ import yaml
 
 from roadheader_twin.config.consistency import check_consistency
 from roadheader_twin.config.provenance import read_provenance, without_provenance
-from roadheader_twin.config.schema import BASE_FILE, CONDITIONS, OPTIONAL_DEFAULTS, POINTS_SECTION, TwinConfig
+from roadheader_twin.config.schema import (
+    BASE_FILE,
+    CONDITIONS,
+    OPTIONAL_DEFAULTS,
+    POINTS_SECTION,
+    SCENARIO_SECTION,
+    TwinConfig,
+)
 from roadheader_twin.config.sensor_points import sensor_points_from
 from roadheader_twin.config.validate import SCHEMA, SECTIONS, build, check_value, flatten
 from roadheader_twin.config.values import with_values
@@ -109,6 +116,8 @@ def load_config(
     points: dict[str, tuple[Any, str]] = {}
     for layer in layers:
         for key, (value, source) in layer.items():
+            if key == SCENARIO_SECTION or key.startswith(SCENARIO_SECTION + "."):
+                continue  # a condition's scenario: not a configuration value (model.scenario reads it)
             if key.startswith(POINTS_SECTION + "."):
                 points[key] = (value, source)
                 continue

@@ -52,6 +52,7 @@ import yaml
 from roadheader_twin import topics
 from roadheader_twin.config import load_config
 from roadheader_twin.errors import ArgumentError, BagError
+from roadheader_twin.model.scenario import check_scenario, read_scenario
 from roadheader_twin.ros.machine_bringup import MACHINE_NODES, check_machine_options, start_follower, start_machine
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
 from roadheader_twin.topics import NAMESPACE, in_namespace
@@ -100,6 +101,7 @@ class BringupOptions:
     machine_seed: int | None = None  # its seed (None: seed + 1)
     machine_overrides: list[str] = field(default_factory=list)  # its --set items
     machine_pairs: list[str] | None = None  # up --machine-pairs: the machine's monitor and the residuals too
+    scenario: Path | None = None  # YAML of timed operating points (up --scenario, docs/sync.md)
 
 
 @dataclass
@@ -215,6 +217,7 @@ def params_document(options: BringupOptions) -> dict[str, Any]:
         "random": options.random,
         "mode": options.mode,
         "overrides": list(options.overrides),
+        "scenario": str(Path(options.scenario).resolve()) if options.scenario is not None else "",
         "extra_subscribers": 1 if options.record_dir is not None else 0,
         "wait_timeout": float(options.ready_timeout),
     }
@@ -427,6 +430,8 @@ def run_bringup(options: BringupOptions, echo: Callable[[str], None] = print) ->
         )
     config = load_config(options.condition, options.overrides)  # fail fast, one line, exit 2
     check_machine_options(options)
+    if options.scenario is not None:  # the nodes check it too; here it is one line before anything starts
+        check_scenario(config, read_scenario(Path(options.scenario)), f"--scenario {options.scenario}")
     if options.monitor_params:
         if not options.dashboard:
             raise ArgumentError("--monitor-param needs --dashboard (the monitor runs with the dashboard)")

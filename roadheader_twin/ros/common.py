@@ -354,6 +354,11 @@ class BlockStage(TwinNode):
     def check_first(self, block: Any) -> None:
         """The first input block of this node (hook: a stage that cannot join a run in progress refuses it)."""
 
+    def can_take(self, msg: Any) -> bool:
+        """Whether the next queued input message can be processed now (hook: a stage waiting for something
+        the block depends on, e.g. an operating-point event, says False and pumps again when it comes)."""
+        return True
+
     def process(self, block: Any) -> None:
         """Handle one non-empty input block (publish what it gives)."""
         raise NotImplementedError
@@ -396,7 +401,7 @@ class BlockStage(TwinNode):
 
     def pump(self) -> None:
         """Process queued input while the outputs are ready."""
-        while self._queue and not self.ending and self.outputs_ready():
+        while self._queue and not self.ending and self.outputs_ready() and self.can_take(self._queue[0]):
             block = self._from_msg(self._queue.popleft())
             if self._next_index is None:
                 self.check_first(block)

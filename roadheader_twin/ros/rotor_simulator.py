@@ -12,6 +12,10 @@ the load blocks, the other faults in the integrator: RotorIntegrator.set_faults)
 /roadheader/fault_events, which the recorder records (model.fault_switch, docs/faults.md). A `faults` value
 given at start (`-p "faults:=['faults.unbalance.mass_eccentricity=50']"`, a params file, the output of
 `ros2 param dump`) is the first request, switched on at the first load block; a bad one exits 2.
+
+Operating point (docs/sync.md): the `scenario` parameter's changes, and the live changes the load generator
+announces on operating_point/applied (transient local, so none is missed); a CuttingLoad made with more live
+changes than this node has seen (its frame id says how many) waits for their events.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from typing import Any
 
 from rcl_interfaces.msg import SetParametersResult  # type: ignore[import-untyped]
 from rclpy.parameter import Parameter
-from roadheader_twin_msgs.msg import CuttingLoad, RotorState
+from roadheader_twin_msgs.msg import CuttingLoad, OperatingPoint, RotorState
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
@@ -31,9 +35,13 @@ from roadheader_twin import topics
 from roadheader_twin.blocks import LoadBlock, StateBlock
 from roadheader_twin.errors import ConfigError, SimulationDivergedError
 from roadheader_twin.io.wire.messages import clock_fields, load_block_from_msg, rotor_state_fields
+from roadheader_twin.io.wire.operating import event_from_msg, live_changes_of
 from roadheader_twin.model.fault_switch import FaultSwitch
 from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
+from roadheader_twin.model.scenario import apply_scenario
+from roadheader_twin.model.schedule import ScheduleError
 from roadheader_twin.model.warmup import compile_kernels
+from roadheader_twin.ros import qos
 from roadheader_twin.ros.common import POLL_S, BlockStage, StageFailedError, run_node
 from roadheader_twin.ros.params import ParameterError, ParamSpec, positive
 
@@ -59,6 +67,12 @@ class RotorSimulatorNode(BlockStage):
                 self.fault_switch.request(start_faults)
         except ConfigError as error:
             raise ParameterError(f"parameter faults: {error}") from None
+        apply_scenario(self.integrator.schedule, self.settings.scenario)
+        self.live_changes = 0  # live operating-point changes taken from operating_point/applied
+        self.create_subscription(
+            OperatingPoint, topics.relative(topics.OPERATING_POINT_APPLIED), self._on_change,
+            qos.topic_profile(topics.OPERATING_POINT_APPLIED, self.fast),
+        )
         jit_s = compile_kernels(self.settings.config, self.integrator.rotor)  # before any reader can wait on us
         self.get_logger().info(f"kernels ready in {jit_s:.2f} s")
         self.tick_ns = round(1e9 / self.settings.node["clock_rate"])
@@ -73,6 +87,23 @@ class RotorSimulatorNode(BlockStage):
         self.add_on_set_parameters_callback(self._on_fault_request)
         if not self.fast:
             self.poll_timer(POLL_S, self._release_ticks)  # no ticks before the first state: sleeps while waiting
+
+    def _on_change(self, msg: Any) -> None:
+        """An accepted live change of the load generator: the same change in this node's schedule."""
+        first, point, ramp_s, source, request_id, accepted = event_from_msg(msg)
+        if not accepted or source == "scenario":  # refused, or one of the run's own scenario changes
+            return
+        try:
+            self.integrator.schedule.add(first, point, ramp_s, source, request_id)
+        except ScheduleError as error:
+            self.fail(StageFailedError(f"operating_point/applied: load sample {first}: {error}"))
+            return
+        self.live_changes += 1
+        self.pump()
+
+    def can_take(self, msg: Any) -> bool:
+        """A CuttingLoad waits until the live changes it was made with have arrived."""
+        return live_changes_of(str(msg.header.frame_id)) <= self.live_changes
 
     def check_first(self, block: LoadBlock) -> None:
         """The rotor starts from rest at load sample 0: it cannot join a run in progress."""

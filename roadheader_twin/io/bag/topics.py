@@ -16,13 +16,18 @@ from roadheader_twin import topics
 _DEFAULT_TIME = QosTime(0, 0)  # rmw "default": no deadline / lifespan / lease
 
 
-def make_qos(reliability: QosReliability, depth: int, history: QosHistory = QosHistory.KEEP_LAST) -> Qos:
-    """A volatile, automatic-liveliness QoS profile with the given reliability and depth."""
+def make_qos(
+    reliability: QosReliability,
+    depth: int,
+    history: QosHistory = QosHistory.KEEP_LAST,
+    durability: QosDurability = QosDurability.VOLATILE,
+) -> Qos:
+    """An automatic-liveliness QoS profile with the given reliability, depth and durability (volatile)."""
     return Qos(
         history=history,
         depth=depth,
         reliability=reliability,
-        durability=QosDurability.VOLATILE,
+        durability=durability,
         deadline=_DEFAULT_TIME,
         lifespan=_DEFAULT_TIME,
         liveliness=QosLiveliness.AUTOMATIC,
@@ -34,6 +39,8 @@ def make_qos(reliability: QosReliability, depth: int, history: QosHistory = QosH
 SENSOR_DATA_QOS = make_qos(QosReliability.BEST_EFFORT, 5)
 RELIABLE_QOS = make_qos(QosReliability.RELIABLE, 10)
 CLOCK_QOS = make_qos(QosReliability.RELIABLE, 1)
+# every message to a reader that joins late, in both modes (operating_point/applied: ros/qos.py latched_events)
+LATCHED_QOS = make_qos(QosReliability.RELIABLE, 1, QosHistory.KEEP_ALL, QosDurability.TRANSIENT_LOCAL)
 
 # QoS kind (topics.KINDS) -> the QoS offered in paced mode and recorded in bags; fast mode: reliable, keep all.
 PACED_QOS: dict[str, Qos] = {
@@ -42,6 +49,7 @@ PACED_QOS: dict[str, Qos] = {
     "stream": SENSOR_DATA_QOS,
     "mirror": SENSOR_DATA_QOS,
     "clock": CLOCK_QOS,
+    "latched": LATCHED_QOS,
 }
 FAST_QOS_TEXT = "reliable, keep all"
 
@@ -63,7 +71,8 @@ def twin_topic(topic: str) -> tuple[str, Qos] | None:
 def qos_text(qos: Qos) -> str:
     """A QoS as the docs write it, e.g. 'best effort, keep last 5'."""
     history = "keep all" if qos.history == QosHistory.KEEP_ALL else f"keep last {qos.depth}"
-    return f"{qos.reliability.name.lower().replace('_', ' ')}, {history}"
+    latched = ", transient local" if qos.durability == QosDurability.TRANSIENT_LOCAL else ""
+    return f"{qos.reliability.name.lower().replace('_', ' ')}, {history}{latched}"
 
 
 def topic_table() -> str:
@@ -72,5 +81,6 @@ def topic_table() -> str:
     for spec in topics.SPECS:
         name = topics.topic_name(spec).replace("{point}", "<point>")
         paced = qos_text(PACED_QOS[spec.kind]) + (" (event)" if not spec.waits_for_readers else "")
-        lines.append(f"| `{name}` | `{spec.type}` | {spec.publisher} | {spec.rate} | {paced} | {FAST_QOS_TEXT} |")
+        fast = paced if spec.kind == "latched" else FAST_QOS_TEXT
+        lines.append(f"| `{name}` | `{spec.type}` | {spec.publisher} | {spec.rate} | {paced} | {fast} |")
     return "\n".join(lines) + "\n"
