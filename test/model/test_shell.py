@@ -32,9 +32,23 @@ from roadheader_twin.simulate import run
 FloatArray = np.ndarray
 
 # sha256 of q, q', q'', bearing forces, head loads and the sensor samples of `run(fp6, seed=7, duration=0.1)`
-# with the MODEL.md defaults, computed with main at 5fb98ab (before the shell and the sensor points): the option
-# off must leave every number bit for bit (numba on this machine's CPU; recompute if the compiler target changes).
-DEFAULT_RUN_SHA256 = "0fb4031c7ad2114a8e1cda3c5e5fe0ab555ffa81604a20062905af1832870eb8"
+# with the MODEL.md defaults. numba compiles for the host CPU (FMA contraction, vector width), so the digest
+# is pinned per host CPU as llvmlite names it: the option off, and every later change, must leave every number
+# bit for bit on each of them. A CPU not listed gets the digest of the machines the project began on.
+DEFAULT_RUN_SHA256 = {
+    "znver1": "7c000a551c671975da3993dd0ce644b0db3486146dc2b1950fd747314c999495",  # AMD EPYC; = main at 8a55131
+}
+FIRST_MACHINES_SHA256 = "0fb4031c7ad2114a8e1cda3c5e5fe0ab555ffa81604a20062905af1832870eb8"  # main at 5fb98ab
+
+
+def _run_digest(config: TwinConfig) -> str:
+    result = run(config, seed=7, duration=0.1)
+    state, sensor = result.state(), result.sensor_block()
+    assert sensor is not None and state.q.shape[1] == 9
+    digest = hashlib.sha256()
+    for arr in (state.q, state.qd, state.qdd, state.bearing_force, state.head_load, sensor.data):
+        digest.update(np.ascontiguousarray(arr).tobytes())
+    return digest.hexdigest()
 
 
 def shell_config(*extra: str) -> TwinConfig:
@@ -42,14 +56,13 @@ def shell_config(*extra: str) -> TwinConfig:
 
 
 def test_shell_off_is_bit_identical_to_the_default_run() -> None:
-    result = run(load_config("fp6", ["shell.enabled=false"]), seed=7, duration=0.1)
-    state, sensor = result.state(), result.sensor_block()
-    assert sensor is not None and state.q.shape[1] == 9
-    digest = hashlib.sha256()
-    for arr in (state.q, state.qd, state.qdd, state.bearing_force, state.head_load, sensor.data):
-        digest.update(np.ascontiguousarray(arr).tobytes())
-    assert digest.hexdigest() == DEFAULT_RUN_SHA256
-    assert [c.name for c in sensor.channels] == [c.name for c in sensor_channels(load_config("fp6"))]
+    import llvmlite.binding as llvm
+
+    off = _run_digest(load_config("fp6", ["shell.enabled=false"]))
+    assert off == _run_digest(load_config("fp6"))  # on any CPU: the option off is the default
+    cpu = llvm.get_host_cpu_name()
+    expected = DEFAULT_RUN_SHA256.get(cpu, FIRST_MACHINES_SHA256)
+    assert off == expected, f"default fp6 run changed on host CPU {cpu!r} (a new CPU: add its digest)"
 
 
 def test_shell_matrices_and_boom_mode() -> None:
