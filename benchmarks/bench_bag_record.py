@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import synthetic_blocks as sb
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.core.blocks import SensorBlock
 from roadheader_twin.io.bag.writer import BagWriter, Compression
 from roadheader_twin.io.wire.messages import acceleration_block_fields, block_time_ns, imu_fields, to_rosbags
 from roadheader_twin.io.wire.typestore import twin_typestore

@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
-from roadheader_twin.config import load_config
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
+from roadheader_twin.core.config import load_config
 from roadheader_twin.estimation.online import OnlineEstimator
 
 FS, BLOCK = 2048.0, 128

@@ -28,11 +28,11 @@ from typing import Any
 
 SPEED = """
 import json, sys, time
-from roadheader_twin.config import load_config
-from roadheader_twin.model import integrator as im
-from roadheader_twin.model import newmark
-from roadheader_twin.model.integrator import RotorIntegrator
-from roadheader_twin.model.loads import LoadGenerator
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model import integrator as im
+from roadheader_twin.core.model import newmark
+from roadheader_twin.core.model.integrator import RotorIntegrator
+from roadheader_twin.core.model.loads import LoadGenerator
 repeat = int(sys.argv[1])
 spent = [0.0]
 def timed(kernel):
@@ -70,12 +70,12 @@ print(json.dumps(figures))
 
 COLD = """
 import json, sys, time
-from roadheader_twin.config import load_config
-from roadheader_twin.model.rotor import build_rotor
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.rotor import build_rotor
 try:
-    from roadheader_twin.model.warmup import compile_kernels
+    from roadheader_twin.core.model.warmup import compile_kernels
 except ImportError:  # 243831f
-    from roadheader_twin.simulate import compile_kernels
+    from roadheader_twin.core.simulate import compile_kernels
 config = load_config("fp6", sys.argv[1:])
 rotor = build_rotor(config)
 cpu = time.process_time()

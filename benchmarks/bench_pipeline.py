@@ -41,7 +41,8 @@ import pipeline_helpers
 
 from roadheader_twin import topics
 from roadheader_twin.io.wire.messages import sensor_block_from_msg
-from roadheader_twin.ros.bringup import BringupOptions, RunReport, run_bringup
+from roadheader_twin.ros.bringup import RunReport, run_bringup
+from roadheader_twin.ros.bringup_options import BringupOptions
 
 
 @dataclass

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
 from roadheader_twin.monitor.baseline import Baseline, BaselinePoint, ChannelBaseline, IndicatorLevels, indicator_names
 from roadheader_twin.monitor.core import ConditionMonitor
 from roadheader_twin.monitor.residuals import ResidualMonitor, parse_pairs

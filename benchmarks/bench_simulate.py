@@ -27,12 +27,12 @@ import sys
 import time
 from pathlib import Path
 
-from roadheader_twin.config import load_config
-from roadheader_twin.model.integrator import RotorIntegrator
-from roadheader_twin.model.loads import LoadGenerator
-from roadheader_twin.model.warmup import compile_kernels
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.integrator import RotorIntegrator
+from roadheader_twin.core.model.loads import LoadGenerator
+from roadheader_twin.core.model.warmup import compile_kernels
+from roadheader_twin.core.simulate import run
 from roadheader_twin.output import summary
-from roadheader_twin.simulate import run
 
 OPTIONS = {
     "dt=25us (spec)": [],
@@ -66,8 +66,8 @@ def best_run(condition: str, overrides: list[str], duration: float, repeat: int)
 
 PYTHON_BASELINE = """
 import json, sys, time
-from roadheader_twin.config import load_config
-from roadheader_twin.simulate import run
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.simulate import run
 config = load_config(sys.argv[1], ["integrator.warmup=0"])
 result = run(config, seed=1, duration=float(sys.argv[2]))
 print(json.dumps({"wall_s": result.wall_s, "steps": round(float(sys.argv[2]) / config.integrator.dt)}))

@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from roadheader_twin.config import load_config, sensor_channels
+from roadheader_twin.core.config import load_config, sensor_channels
 from roadheader_twin.sweep.design import RunSpec, SweepSettings, build_design, build_table, config_digest
 from roadheader_twin.sweep.engine import SweepEngine
 from roadheader_twin.sweep.runner import compute_rows, write_results

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
 from roadheader_twin.estimation.study import seed_study
 
 

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 from roadheader_twin.errors import ArgumentError, PathError
 
 if TYPE_CHECKING:
-    from roadheader_twin.config import TwinConfig
+    from roadheader_twin.core.config import TwinConfig
 
 NAME_MAX = 255  # bytes of one file name on Linux and macOS file systems (os.pathconf PC_NAME_MAX)
 NAME_MARGIN = 24  # room for the suffixes the writers add (.tmp, .partial, .tmp.npz)
@@ -171,8 +171,8 @@ def check_run_size(config: TwinConfig, duration: float, option: str = "--duratio
     """A run of `duration` s analysed: at least MIN_ANALYSED_SAMPLES rotor output samples, and `processes`
     such runs at once fit in this machine's memory (more than one: each in a worker process of WORKER_BYTES;
     None: the runs go to another machine's scheduler, whose memory is not known here)."""
-    from roadheader_twin.config import output_period
-    from roadheader_twin.simulate import run_memory_bytes
+    from roadheader_twin.core.config import output_period
+    from roadheader_twin.core.simulate import run_memory_bytes
 
     period = output_period(config)
     if duration < MIN_ANALYSED_SAMPLES * period:

@@ -20,11 +20,11 @@ import numpy.typing as npt
 import yaml
 
 from roadheader_twin.analysis.stats import array_stats
-from roadheader_twin.blocks import StateBlock
-from roadheader_twin.channels import sensor_channels
+from roadheader_twin.core.blocks import StateBlock
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.records import acceleration_channels
+from roadheader_twin.core.simulate import SimulationResult
 from roadheader_twin.errors import DataFormatError
-from roadheader_twin.records import acceleration_channels
-from roadheader_twin.simulate import SimulationResult
 
 TIMESERIES = "timeseries.npz"
 SUMMARY = "summary.json"

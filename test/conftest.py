@@ -33,9 +33,9 @@ def run_cli() -> RunCli:
 @pytest.fixture(scope="session")
 def short_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 0.3 s fp6 simulate folder (seed 3) with timeseries.npz, summary.json, config.yaml and bag/."""
-    from roadheader_twin.config import load_config
+    from roadheader_twin.core.config import load_config
+    from roadheader_twin.core.simulate import run
     from roadheader_twin.output import write_simulation
-    from roadheader_twin.simulate import run
 
     out = tmp_path_factory.mktemp("short_run") / "run"
     write_simulation(run(load_config("fp6"), 3, 0.3), out)

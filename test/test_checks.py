@@ -20,9 +20,9 @@ from roadheader_twin.checks import (
     check_run_size,
     prepare_out_dir,
 )
-from roadheader_twin.config import load_config, output_period
+from roadheader_twin.core.config import load_config, output_period
+from roadheader_twin.core.simulate import run, run_memory_bytes
 from roadheader_twin.errors import ArgumentError, PathError
-from roadheader_twin.simulate import run, run_memory_bytes
 
 Place = Callable[[Path], Path]
 

@@ -150,9 +150,7 @@ def test_the_lazy_graph_is_the_import_time_graph_plus_the_lazy_edges() -> None:
 def test_the_core_is_derived_from_the_tree() -> None:
     tops = {_top_level(path) for path in MODULES.values()}
     assert set(APPLICATIONS) <= tops, sorted(set(APPLICATIONS) - tops)  # no application listed that is gone
-    assert {"model", "config", "channels.py", "sensor.py", "simulate.py", "analysis", "monitor", "io"} <= tops - set(
-        APPLICATIONS
-    )
+    assert {"core", "analysis", "monitor", "io"} <= tops - set(APPLICATIONS)
 
 
 def test_the_core_imports_no_ros_and_no_application() -> None:
@@ -165,3 +163,32 @@ def test_the_core_imports_no_ros_and_no_application() -> None:
     )
     assert len(core) >= 30
     assert offending == [], offending
+
+
+# roadheader_twin.core's layers, bottom up (roadheader_twin/core/__init__.py): a module imports its own layer
+# and those below it, and outside the core only roadheader_twin.errors
+CORE_LAYERS = {"dofs": 1, "config": 2, "blocks": 2, "model": 3, "channels": 4, "sensor": 4, "records": 4, "simulate": 5}
+
+
+def _core_layer(module: str) -> int | None:
+    parts = module.split(".")
+    return CORE_LAYERS.get(parts[2]) if len(parts) > 2 and parts[1] == "core" else None
+
+
+def test_the_core_keeps_its_layers() -> None:
+    core = [name for name in MODULES if name.startswith("roadheader_twin.core.")]
+    assert {name.split(".")[2] for name in core} == set(CORE_LAYERS)
+    upward, outside = [], []
+    for module in core:
+        for name in _imported(module, False):
+            own = _own_module(name)
+            if own is None or own == module:
+                continue
+            if not own.startswith("roadheader_twin.core") and own != "roadheader_twin.errors":
+                outside.append((module, own))
+            elif (low := _core_layer(module)) is not None and (high := _core_layer(own)) is not None and high > low:
+                upward.append((module, own))
+    assert len(core) >= 40
+    assert outside == []
+    assert upward == []
+    assert _core_layer("roadheader_twin.core.model.loads") == 3 and _core_layer("roadheader_twin.io.lms") is None

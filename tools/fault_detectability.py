@@ -25,8 +25,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.config import load_config
-from roadheader_twin.model import signatures
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model import signatures
 from roadheader_twin.sweep.store import read_runs
 
 FloatArray = npt.NDArray[np.float64]

@@ -66,5 +66,5 @@ if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null;
 fi
 # warm numba's cache (__pycache__/*.nbi, *.nbc) for every kernel variant (default and shell) so a fresh clone's
 # first run does not compile in a node (docs/BENCHMARKS.md: a few seconds for the default, more for the shell)
-"$VENV/bin/python" -c 'from roadheader_twin.model.warmup import compile_all_kernels as k; k()'
+"$VENV/bin/python" -c 'from roadheader_twin.core.model.warmup import compile_all_kernels as k; k()'
 say "ready: $VENV (roadheader-twin $("$VENV/bin/python" -c 'import roadheader_twin; print(roadheader_twin.__version__)'))"

@@ -29,7 +29,7 @@ from roadheader_twin.analysis.spectra import (
     welch_psd,
 )
 from roadheader_twin.analysis.stats import DEFAULT_LOWPASS_HZ, ChannelStats, channel_stats
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 
 STAT_KEYS = ("max_abs", "variance", "rms")
 

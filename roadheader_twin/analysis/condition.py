@@ -14,10 +14,10 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from roadheader_twin.config.loading import condition_provenance
+from roadheader_twin.core.config.loading import condition_provenance
 
 if TYPE_CHECKING:
-    from roadheader_twin.config import TwinConfig
+    from roadheader_twin.core.config import TwinConfig
 
 MIN_LOAD_SCALE = 0.1  # the load band's lower end never drops below 10 % of the mean cutting power
 
@@ -152,7 +152,7 @@ class RunCondition:
 
 def configured_fault_lines(config: TwinConfig) -> tuple[tuple[float, str, str], ...]:
     """(frequency in Hz, label, fault kind) of every line the configured faults add (none for a healthy run)."""
-    from roadheader_twin.model.signatures import fault_lines
+    from roadheader_twin.core.model.signatures import fault_lines
 
     return tuple((line.frequency_hz, line.label, line.fault) for line in fault_lines(config))
 
@@ -161,9 +161,9 @@ def linearised_modes(config: TwinConfig) -> tuple[ModeLine, ...]:
     """The modes at the mean load, each with its band over mean cutting power x (1 -+ V) (see ModeLine).
 
     A load level whose equilibrium the model cannot find leaves that end of the band at the nominal mode."""
-    from roadheader_twin.model.equilibrium import EquilibriumError
-    from roadheader_twin.model.modes import ModalResult, modal_analysis
-    from roadheader_twin.model.rotor import build_rotor
+    from roadheader_twin.core.model.equilibrium import EquilibriumError
+    from roadheader_twin.core.model.modes import ModalResult, modal_analysis
+    from roadheader_twin.core.model.rotor import build_rotor
 
     def at(scale: float) -> ModalResult:
         load = dataclasses.replace(config.load, P_cut=config.load.P_cut * scale)

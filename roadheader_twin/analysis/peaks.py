@@ -21,7 +21,7 @@ from scipy import signal
 
 from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.analysis.spectra import to_db
-from roadheader_twin.channels import Spectrum
+from roadheader_twin.core.channels import Spectrum
 
 PEAK_BAND_HZ = (0.3, 300.0)  # A-N8
 PEAK_PROMINENCE_DB = 3.0  # A-N8

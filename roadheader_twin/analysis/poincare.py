@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roadheader_twin.channels import Channel, FloatArray
+from roadheader_twin.core.channels import Channel, FloatArray
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ import yaml
 from roadheader_twin.analysis.peaks import PAPER_BIN_HZ, Peak
 from roadheader_twin.analysis.spectra import HANN_ENBW_BINS
 from roadheader_twin.analysis.stats import ChannelStats, channel_stats
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.io.lms.common import Measurement, fail
 from roadheader_twin.io.lms.reader import read_lms
 

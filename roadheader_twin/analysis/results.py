@@ -7,7 +7,7 @@ from typing import Any
 
 from roadheader_twin.analysis.peaks import Peak
 from roadheader_twin.analysis.poincare import PhaseSection
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from fractions import Fraction
 import numpy as np
 from scipy import signal
 
-from roadheader_twin.channels import Channel, FloatArray, Spectrum
+from roadheader_twin.core.channels import Channel, FloatArray, Spectrum
 
 DEFAULT_DECIMATE_HZ = 1000.0  # A-N8
 DEFAULT_RESOLUTION_HZ = 0.25  # A-N8: nperseg = 4 s

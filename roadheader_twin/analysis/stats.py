@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from roadheader_twin.channels import Channel, FloatArray
+from roadheader_twin.core.channels import Channel, FloatArray
 
 DEFAULT_LOWPASS_HZ = 300.0  # A-N8
 LOWPASS_ORDER = 4  # Butterworth order per pass; sosfiltfilt doubles it (-48 dB/octave) at zero phase

@@ -20,10 +20,10 @@ import numpy as np
 
 from roadheader_twin.calibrate.features import measure_channel
 from roadheader_twin.calibrate.targets import PAPER, load_targets
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import load_config
-from roadheader_twin.records import acceleration_channels
-from roadheader_twin.simulate import run
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.records import acceleration_channels
+from roadheader_twin.core.simulate import run
 from roadheader_twin.sweep.design import STEP_DEFAULT
 
 

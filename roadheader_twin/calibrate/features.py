@@ -21,7 +21,7 @@ import numpy as np
 
 from roadheader_twin.analysis.spectra import resample_to, welch_psd
 from roadheader_twin.analysis.stats import array_stats
-from roadheader_twin.channels import Channel, FloatArray, Spectrum
+from roadheader_twin.core.channels import Channel, FloatArray, Spectrum
 
 RESOLUTION_HZ = 0.5  # Welch resolution of the band PSDs (2 s segments: a 20 s record gives 19 averages)
 BAND_LO_HZ = 1.5  # below it: f_r and its first harmonic, which 2 s segments cannot separate

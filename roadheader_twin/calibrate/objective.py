@@ -42,8 +42,8 @@ from roadheader_twin.calibrate.features import FeatureSpec
 from roadheader_twin.calibrate.parameters import FitParameter
 from roadheader_twin.calibrate.targets import PAPER, Targets
 from roadheader_twin.calibrate.task import evaluate_features, feature_column
-from roadheader_twin.channels import FloatArray
-from roadheader_twin.model.scenario import ScenarioStep
+from roadheader_twin.core.channels import FloatArray
+from roadheader_twin.core.model.scenario import ScenarioStep
 from roadheader_twin.sweep.design import RunTable, SweepSettings, build_table, config_digest, design_from_points
 from roadheader_twin.sweep.engine import SweepEngine
 from roadheader_twin.sweep.task import Row

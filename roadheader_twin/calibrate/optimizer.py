@@ -20,7 +20,7 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from roadheader_twin.calibrate.objective import Candidate, Objective
-from roadheader_twin.channels import FloatArray
+from roadheader_twin.core.channels import FloatArray
 
 FD_STEP = 5e-3
 # residual evaluations of least_squares (each accepted step adds one Jacobian batch). 15, not 30: against the

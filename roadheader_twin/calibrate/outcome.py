@@ -12,8 +12,8 @@ import numpy as np
 from roadheader_twin.calibrate.objective import Candidate, Problem
 from roadheader_twin.calibrate.optimizer import MAX_STEPS, FitResult
 from roadheader_twin.calibrate.uncertainty import Covariance, ParameterEstimate
-from roadheader_twin.config import TwinConfig
-from roadheader_twin.model.scenario import ScenarioStep
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.scenario import ScenarioStep
 from roadheader_twin.sweep.task import Row
 
 __all__ = ["CalibrationOutcome", "CalibrationRequest"]

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import Any, get_args
 
 from roadheader_twin.calibrate.errors import CalibrationError
-from roadheader_twin.config import SCHEMA, TwinConfig, config_value
+from roadheader_twin.core.config import SCHEMA, TwinConfig, config_value
 from roadheader_twin.sweep.design import parse_bounds
 
 LINEAR = "linear"
@@ -141,7 +141,7 @@ def start_value(config: TwinConfig, key: str) -> float:
     """The configured value of `key` as a number; alpha's `auto` is its A-L6 value."""
     value: Any = config_value(config, key)
     if value is None and key == "load.alpha":
-        from roadheader_twin.model.loads import load_model
+        from roadheader_twin.core.model.loads import load_model
 
         return float(load_model(config).alpha)
     if value is None:

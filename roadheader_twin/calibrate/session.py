@@ -43,9 +43,9 @@ from roadheader_twin.calibrate.uncertainty import (
     seed_covariance,
 )
 from roadheader_twin.checks import check_out_dir, check_run_size
-from roadheader_twin.config import TwinConfig, load_config, with_values
+from roadheader_twin.core.config import TwinConfig, load_config, with_values
+from roadheader_twin.core.model.step_control import resolve_step
 from roadheader_twin.errors import TwinError
-from roadheader_twin.model.step_control import resolve_step
 from roadheader_twin.sweep.design import MAX_RUNS, STEP_DEFAULT
 from roadheader_twin.sweep.engine import SweepEngine, default_workers
 

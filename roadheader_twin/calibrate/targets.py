@@ -32,8 +32,8 @@ from roadheader_twin.calibrate.features import (
     twin_axis,
     windowed_max,
 )
-from roadheader_twin.channels import FloatArray, Spectrum, sensor_channels
-from roadheader_twin.config import TwinConfig
+from roadheader_twin.core.channels import FloatArray, Spectrum, sensor_channels
+from roadheader_twin.core.config import TwinConfig
 
 PAPER = "paper"
 PAPER_SPEED_RPM = 55.0  # the wall test ran at fp = 6, 55 r/min (§5)

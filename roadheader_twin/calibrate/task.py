@@ -14,10 +14,10 @@ import time
 from typing import Any
 
 from roadheader_twin.calibrate.features import FeatureSpec, measure_channel
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import TwinConfig, load_config
-from roadheader_twin.records import acceleration_channels
-from roadheader_twin.simulate import run
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import TwinConfig, load_config
+from roadheader_twin.core.records import acceleration_channels
+from roadheader_twin.core.simulate import run
 from roadheader_twin.sweep.design import RunSpec, SweepSettings
 from roadheader_twin.sweep.task import Row, one_line
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from roadheader_twin.calibrate.parameters import FitParameter
-from roadheader_twin.channels import FloatArray
+from roadheader_twin.core.channels import FloatArray
 
 Z95 = 1.959963984540054
 RCOND = 1e-8

@@ -12,13 +12,13 @@ import argparse
 from pathlib import Path
 
 from roadheader_twin import topics
-from roadheader_twin.config import TwinConfig
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.loads import operating_schedule
+from roadheader_twin.core.model.scenario import Scenario, scenario_of_changes, scenario_yaml
+from roadheader_twin.core.model.schedule import ScheduleError
 from roadheader_twin.io.bag.metadata import find_bag_dir
 from roadheader_twin.io.bag.reader import read_bag
 from roadheader_twin.io.wire.operating import event_from_msg
-from roadheader_twin.model.loads import operating_schedule
-from roadheader_twin.model.scenario import Scenario, scenario_of_changes, scenario_yaml
-from roadheader_twin.model.schedule import ScheduleError
 
 
 def scenario_from_bag(bag: Path) -> tuple[TwinConfig, Scenario]:

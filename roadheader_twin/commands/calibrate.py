@@ -24,7 +24,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     """Validate everything, fit, write DIR/calibrated.yaml, DIR/calibration.json and DIR/report.html."""
     from roadheader_twin.calibrate.outcome import CalibrationRequest
     from roadheader_twin.calibrate.session import calibrate
-    from roadheader_twin.config import load_config
+    from roadheader_twin.core.config import load_config
 
     request = CalibrationRequest(
         condition=args.condition, reference=args.reference, out=args.out, overrides=tuple(args.overrides),

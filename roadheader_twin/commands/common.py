@@ -32,8 +32,8 @@ __all__ = [  # the checks live in roadheader_twin.checks; the commands take them
 ]
 
 if TYPE_CHECKING:
-    from roadheader_twin.config import TwinConfig
-    from roadheader_twin.model.scenario import Scenario
+    from roadheader_twin.core.config import TwinConfig
+    from roadheader_twin.core.model.scenario import Scenario
 
 SEED_MAX = 2**63 - 1  # numpy takes any integer >= 0; ROS 2 parameters (the nodes' seed) are int64
 
@@ -75,8 +75,8 @@ def add_scenario_option(parser: argparse.ArgumentParser) -> None:
 def run_scenario(args: argparse.Namespace, config: TwinConfig) -> Scenario:
     """The run's scenario: --scenario FILE, else the condition's `scenario:` section; checked against the
     configuration before any work (ConfigError, one line)."""
-    from roadheader_twin.config.loading import resolve_condition
-    from roadheader_twin.model.scenario import check_scenario, condition_scenario, read_scenario
+    from roadheader_twin.core.config.loading import resolve_condition
+    from roadheader_twin.core.model.scenario import check_scenario, condition_scenario, read_scenario
 
     path = getattr(args, "scenario", None)
     if path is not None:

@@ -11,7 +11,6 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from roadheader_twin.channels import Channel
 from roadheader_twin.commands.common import (
     check_input_file,
     check_out_dir,
@@ -21,6 +20,7 @@ from roadheader_twin.commands.common import (
     out_path,
     prepare_out_dir,
 )
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.errors import ArgumentError
 
 

@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.channels import Channel
 from roadheader_twin.commands.common import (
     add_config_options,
     check_input_file,
@@ -23,7 +22,8 @@ from roadheader_twin.commands.common import (
     positive_float,
     prepare_out_dir,
 )
-from roadheader_twin.config import TwinConfig, config_from_file, load_config
+from roadheader_twin.core.channels import Channel
+from roadheader_twin.core.config import TwinConfig, config_from_file, load_config
 from roadheader_twin.errors import ArgumentError, DataFormatError
 
 if TYPE_CHECKING:

@@ -20,11 +20,11 @@ from roadheader_twin.commands.common import (
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline simulation: time series, summary.json and a bag in --out."""
-    from roadheader_twin.config import load_config
+    from roadheader_twin.core.config import load_config
+    from roadheader_twin.core.simulate import run
     from roadheader_twin.errors import PathError
     from roadheader_twin.output import BAG, OUTPUT_FILES, write_simulation
     from roadheader_twin.progress import Progress
-    from roadheader_twin.simulate import run
 
     config = load_config(args.condition, args.overrides)
     scenario = run_scenario(args, config)
@@ -56,9 +56,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_modes(args: argparse.Namespace) -> int:
     """Linearised natural frequencies at the mean-load equilibrium."""
-    from roadheader_twin.config import load_config
-    from roadheader_twin.model.modes import modal_analysis
-    from roadheader_twin.model.rotor import build_rotor
+    from roadheader_twin.core.config import load_config
+    from roadheader_twin.core.model.modes import modal_analysis
+    from roadheader_twin.core.model.rotor import build_rotor
 
     result = modal_analysis(build_rotor(load_config(args.condition, args.overrides)))
     if args.json:

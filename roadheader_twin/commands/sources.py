@@ -12,7 +12,7 @@ and `io.lms.uff.write_uff`:
 * a folder holding bag/ (`roadheader-twin up --record DIR`, or a simulate folder whose npz is gone).
 
 The condition comes from the run's resolved configuration: a simulate folder's config.yaml (and
-summary.json), a bag's custom_data["roadheader_twin.config"] (written by simulate and by the recorder's
+summary.json), a bag's custom_data["roadheader_twin.core.config"] (written by simulate and by the recorder's
 config_file), or a config.yaml next to the bag (DIR/config.yaml, DIR/logs/config.yaml); it becomes an
 analysis.condition.RunCondition (speed, mesh teeth, bearings, modes, warm-up, where it came from), so the
 report labels peaks at the run's own lines. A bag without any configuration is analysed as the default fp6.
@@ -34,17 +34,17 @@ import numpy as np
 from roadheader_twin import output
 from roadheader_twin import topics as twin_topics
 from roadheader_twin.analysis.condition import RunCondition
-from roadheader_twin.blocks import SensorBlock, StateBlock
-from roadheader_twin.channels import Channel
-from roadheader_twin.channels import sensor_channels as configured_channels
 from roadheader_twin.checks import MIN_ANALYSED_SAMPLES, probe
-from roadheader_twin.config import TwinConfig, config_from_file, config_from_text, load_config
+from roadheader_twin.core.blocks import SensorBlock, StateBlock
+from roadheader_twin.core.channels import Channel
+from roadheader_twin.core.channels import sensor_channels as configured_channels
+from roadheader_twin.core.config import TwinConfig, config_from_file, config_from_text, load_config
+from roadheader_twin.core.dofs import dof_set
+from roadheader_twin.core.records import acceleration_channels, motion_channels
 from roadheader_twin.errors import BagError, ConfigError, DataFormatError
 from roadheader_twin.io.bag.metadata import CONFIG_KEY, METADATA_FILE, read_metadata
 from roadheader_twin.io.bag.reader import bag_info, count_gaps, read_sensor_blocks, read_state_blocks
 from roadheader_twin.io.wire.messages import sensor_block_from_msg
-from roadheader_twin.model.dofs import dof_set
-from roadheader_twin.records import acceleration_channels, motion_channels
 
 DEFAULT_CONDITION = "fp6"
 TIMESERIES_KEYS = ("t", "q", "qd", "qdd", "bearing_force", "head_load", "newton_iterations", "warmup_s")

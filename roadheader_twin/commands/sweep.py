@@ -23,7 +23,7 @@ SWEEP_FILES = ("runs.parquet", "runs.csv", "summary.json", "report.html")  # wha
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Validate the whole design, then run what DIR does not hold yet and write the results."""
-    from roadheader_twin.config import load_config
+    from roadheader_twin.core.config import load_config
     from roadheader_twin.sweep.design import (
         STEP_DEFAULT,
         SweepSettings,

@@ -65,7 +65,8 @@ def check_machine_pairs(pairs: list[str], baseline: str | None) -> None:
 
 def cmd_up(args: argparse.Namespace) -> int:
     """Start the nodes, supervise them until the run ends (or Ctrl-C), print the run report."""
-    from roadheader_twin.ros.bringup import BringupOptions, run_bringup
+    from roadheader_twin.ros.bringup import run_bringup
+    from roadheader_twin.ros.bringup_options import BringupOptions
 
     if args.dashboard:  # before anything starts: a port in use is one line, exit 2
         from roadheader_twin.commands.dashboard import check_port
@@ -80,8 +81,8 @@ def cmd_up(args: argparse.Namespace) -> int:
 
     if math.isfinite(args.duration):  # a finite run's pick loads are drawn at once by the load generator
         from roadheader_twin.checks import check_memory
-        from roadheader_twin.config import load_config
-        from roadheader_twin.simulate import factor_bytes
+        from roadheader_twin.core.config import load_config
+        from roadheader_twin.core.simulate import factor_bytes
 
         check_memory(factor_bytes(load_config(args.condition, args.overrides), args.duration),
                      f"--duration {args.duration:g}", "the load generator draws a finite run's pick loads at "

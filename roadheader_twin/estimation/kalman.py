@@ -22,8 +22,8 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
+from roadheader_twin.core.model.jit import jit
 from roadheader_twin.estimation.statespace import LinearModel
-from roadheader_twin.model.jit import jit
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.config import BearingConfig
+from roadheader_twin.core.config import BearingConfig
 
 FloatArray = npt.NDArray[np.float64]
 

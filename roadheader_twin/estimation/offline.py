@@ -14,15 +14,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.channels import Channel, SensorChannel, sensor_channels
-from roadheader_twin.config import TwinConfig
+from roadheader_twin.core.channels import Channel, SensorChannel, sensor_channels
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.loads import LoadGenerator
+from roadheader_twin.core.model.rotor import build_rotor
 from roadheader_twin.errors import ArgumentError
 from roadheader_twin.estimation.defaults import NOISE_FRACTION
 from roadheader_twin.estimation.kalman import SteadyFilter, Tuning, smooth_record, steady_filter
 from roadheader_twin.estimation.life import BearingLife, bearing_lives, dynamic_load_rating
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
-from roadheader_twin.model.loads import LoadGenerator
-from roadheader_twin.model.rotor import build_rotor
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.blocks import SensorBlock
-from roadheader_twin.channels import SensorChannel, sensor_channels
-from roadheader_twin.config import TwinConfig
+from roadheader_twin.core.blocks import SensorBlock
+from roadheader_twin.core.channels import SensorChannel, sensor_channels
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.rotor import build_rotor
 from roadheader_twin.errors import ConfigError
 from roadheader_twin.estimation.defaults import NOISE_FRACTION
 from roadheader_twin.estimation.kalman import Estimator, SteadyFilter, steady_filter, warm_up_kernels
@@ -31,7 +32,6 @@ from roadheader_twin.estimation.life import (
 )
 from roadheader_twin.estimation.offline import SETTLE_S, default_tuning, force_prior
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
-from roadheader_twin.model.rotor import build_rotor
 
 FloatArray = npt.NDArray[np.float64]
 

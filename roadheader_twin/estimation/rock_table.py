@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roadheader_twin.config import TwinConfig, load_config
+from roadheader_twin.core.config import TwinConfig, load_config
 from roadheader_twin.errors import DataFormatError
 from roadheader_twin.estimation.offline import SETTLE_S
 from roadheader_twin.estimation.rock import FeatureTable, table_from_windows, window_features

@@ -23,11 +23,11 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
-from roadheader_twin.channels import SensorChannel
-from roadheader_twin.model.bearing import Bearing
-from roadheader_twin.model.dofs import BEARINGS, LOAD_TORQUE_DOF, PHI1, RA_DOF, RB_DOF, DofSet
-from roadheader_twin.model.equilibrium import BearingPairs, bearing_terms, static_lateral
-from roadheader_twin.model.rotor import Rotor, lateral_load_vector, mean_head_load
+from roadheader_twin.core.channels import SensorChannel
+from roadheader_twin.core.dofs import BEARINGS, LOAD_TORQUE_DOF, PHI1, RA_DOF, RB_DOF, DofSet
+from roadheader_twin.core.model.bearing import Bearing
+from roadheader_twin.core.model.equilibrium import BearingPairs, bearing_terms, static_lateral
+from roadheader_twin.core.model.rotor import Rotor, lateral_load_vector, mean_head_load
 
 FloatArray = npt.NDArray[np.float64]
 

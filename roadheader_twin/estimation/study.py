@@ -15,10 +15,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import TwinConfig
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.simulate import run
 from roadheader_twin.estimation import offline
-from roadheader_twin.simulate import run
 
 FloatArray = npt.NDArray[np.float64]
 BOOM_ERROR = 1.10  # the model's k_s against the machine's

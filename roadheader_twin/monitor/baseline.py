@@ -403,7 +403,7 @@ def baseline_from_data(data: Any, source: str) -> Baseline:
 
 def load_baseline(path: str | Path) -> Baseline:
     """Read a baseline YAML file (BaselineError: missing, too large, not YAML, not a baseline, bad key)."""
-    from roadheader_twin.config import yaml_load
+    from roadheader_twin.core.config import yaml_load
 
     source = str(path)
     p = Path(path)

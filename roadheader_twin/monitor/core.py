@@ -27,8 +27,8 @@ from roadheader_twin.analysis.spectra import (
     segment_length,
     welch_psd,
 )
-from roadheader_twin.blocks import SensorBlock, StateBlock
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.blocks import SensorBlock, StateBlock
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.errors import TwinError
 from roadheader_twin.monitor import indicators
 from roadheader_twin.monitor.alarms import AlarmEvent, AlarmLimits, AlarmTracker

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roadheader_twin.channels import Spectrum
+from roadheader_twin.core.channels import Spectrum
 from roadheader_twin.io.wire.messages import Fields, header_fields, time_ns
 from roadheader_twin.monitor.alarms import LEVEL_NAMES, STALE, AlarmLimits
 from roadheader_twin.monitor.core import ChannelCondition, SpectrumSet

@@ -50,9 +50,10 @@ from typing import Any
 import yaml
 
 from roadheader_twin import topics
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.scenario import check_scenario, read_scenario
 from roadheader_twin.errors import ArgumentError, BagError
-from roadheader_twin.model.scenario import check_scenario, read_scenario
+from roadheader_twin.ros.bringup_options import BringupOptions
 from roadheader_twin.ros.machine_bringup import MACHINE_NODES, check_machine_options, start_follower, start_machine
 from roadheader_twin.ros.registry import RECORDER, STAGES, entry
 from roadheader_twin.topics import NAMESPACE, in_namespace
@@ -72,36 +73,6 @@ PACKAGE = "roadheader_twin"
 _PR_SET_PDEATHSIG = 1
 RECORDER_GRACE_S = 130.0  # s from SIGINT to SIGTERM for the recorder: its drain and backlog (recorder.py)
 
-
-@dataclass
-class BringupOptions:
-    """What `roadheader-twin up` runs. Times in s."""
-
-    condition: str = "fp6"
-    duration: float = 20.0
-    seed: int = 1
-    mode: str = "paced"
-    overrides: list[str] = field(default_factory=list)
-    random: bool = True
-    record_dir: Path | None = None
-    log_dir: Path | None = None
-    domain_id: int | None = None
-    drain_timeout: float = 10.0  # s for the nodes to end by themselves after Ctrl-C or a failure
-    stop_timeout: float = 5.0  # s per escalation step (SIGINT, SIGTERM, SIGKILL)
-    ready_timeout: float = 60.0  # s for the recorder's ready file / the nodes' readers / a first heartbeat
-    silence_timeout: float = 10.0  # s without a heartbeat (summary file rewrite) before a node counts as stopped
-    run_timeout: float | None = None  # s of wall time for a fast run (None: max(600, 10 x sim time))
-    dashboard: bool = False  # also run the monitor node and `roadheader-twin dashboard` (docs/monitoring.md)
-    dashboard_ports: tuple[int, int] = (8765, 8080)  # WebSocket, page
-    monitor_params: list[str] = field(default_factory=list)  # NAME=VALUE of the monitor node (up --monitor-param)
-    namespace: str = topics.NAMESPACE  # of every node and topic (/clock, /diagnostics stay global); a bag keeps
-    # the canonical names, so a twin run in /machine (the machine emulator) records like the twin
-    follow: bool = False  # also run the machine_follower (/machine/state -> operating_point)
-    machine_emulator: str | None = None  # CONDITION of a second twin as the machine (ros/machine_bringup.py)
-    machine_seed: int | None = None  # its seed (None: seed + 1)
-    machine_overrides: list[str] = field(default_factory=list)  # its --set items
-    machine_pairs: list[str] | None = None  # up --machine-pairs: the machine's monitor and the residuals too
-    scenario: Path | None = None  # YAML of timed operating points (up --scenario, docs/sync.md)
 
 
 @dataclass
@@ -182,7 +153,7 @@ def _pdeathsig() -> None:  # runs in the child between fork and exec
 
 
 def shipped_file(name: str) -> Path | None:
-    """A file of config/ in the source tree or in <prefix>/share/roadheader_twin/config/."""
+    """A file of config/ in the source tree or in <prefix>/share/roadheader_twin/core/config/."""
     for directory in (Path(__file__).resolve().parents[2] / "config", Path(sys.prefix) / "share" / PACKAGE / "config"):
         if (directory / name).is_file():
             return directory / name

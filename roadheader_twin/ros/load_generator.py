@@ -30,7 +30,10 @@ from rclpy.parameter import Parameter
 from roadheader_twin_msgs.msg import CuttingLoad, OperatingPoint, RotorState
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import LOAD_BLOCK_SAMPLES, LoadBlock
+from roadheader_twin.core.blocks import LOAD_BLOCK_SAMPLES, LoadBlock
+from roadheader_twin.core.model.loads import LoadGenerator
+from roadheader_twin.core.model.scenario import apply_scenario, parse_request
+from roadheader_twin.core.model.schedule import Change, OperatingRequest, ScheduleError
 from roadheader_twin.errors import ConfigError
 from roadheader_twin.io.wire.messages import cutting_load_fields, wrench_fields
 from roadheader_twin.io.wire.operating import (
@@ -39,9 +42,6 @@ from roadheader_twin.io.wire.operating import (
     frame_with_changes,
     request_from_msg,
 )
-from roadheader_twin.model.loads import LoadGenerator
-from roadheader_twin.model.scenario import apply_scenario, parse_request
-from roadheader_twin.model.schedule import Change, OperatingRequest, ScheduleError
 from roadheader_twin.ros import qos
 from roadheader_twin.ros.common import POLL_S, TwinNode, run_node
 from roadheader_twin.ros.params import ParamSpec, positive

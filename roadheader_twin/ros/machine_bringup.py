@@ -16,17 +16,15 @@ the follower alone, for a real machine whose telemetry comes from a bag, a PLC l
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import yaml
 
 from roadheader_twin import topics
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
 from roadheader_twin.errors import ArgumentError, ConfigError
+from roadheader_twin.ros.bringup_options import BringupOptions, NodeStarter
 from roadheader_twin.ros.registry import STAGES
-
-if TYPE_CHECKING:
-    from roadheader_twin.ros.bringup import BringupOptions, Supervisor
 
 RUN_MODULE = "roadheader_twin.ros.run"
 EMULATOR = "machine_emulator"
@@ -68,14 +66,14 @@ def machine_params_document(options: BringupOptions) -> dict[str, Any]:
     return {"/**": {"ros__parameters": shared}}
 
 
-def start_follower(sup: Supervisor) -> None:
+def start_follower(sup: NodeStarter) -> None:
     """The twin's machine_follower (`up --follow`, and first of `--machine-emulator`)."""
     sup.start(FOLLOWER, [], command=["-m", RUN_MODULE, FOLLOWER, "--ros-args",
                                      "-p", f"summary_file:={sup.log_dir / f'{FOLLOWER}.json'}"])
     sup.echo(f"roadheader-twin up: {FOLLOWER} {topics.MACHINE_STATE} -> {topics.OPERATING_POINT}")
 
 
-def start_machine(sup: Supervisor, options: BringupOptions, shipped_params: Path | None) -> None:
+def start_machine(sup: NodeStarter, options: BringupOptions, shipped_params: Path | None) -> None:
     """Start the twin's follower (first: it hears the machine's start), the machine twin and its emulator."""
     start_follower(sup)
     params = sup.log_dir / MACHINE_PARAMS

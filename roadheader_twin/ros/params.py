@@ -18,7 +18,7 @@ Undeclared keys. A params file or `-p` is often shared by several nodes (`/**`):
 declares (registry.known_parameters(), the run parameters, config.*) is left alone; one that no twin node
 knows (a typo such as `sede:=5`) is refused with one line, exit 2.
 
-The configuration is `roadheader_twin.config.load_config(condition, overrides)`, where the overrides are
+The configuration is `roadheader_twin.core.config.load_config(condition, overrides)`, where the overrides are
 the `config.*` parameters that differ from the condition's value, then the `overrides` string array
 (`KEY=VALUE`, as `roadheader-twin --set`). A bad value there raises the config module's one-line
 ConfigError, re-raised as ParameterError naming the parameter. Both exit the node with code 2.
@@ -40,11 +40,11 @@ from rcl_interfaces.msg import (  # type: ignore[import-untyped]
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from roadheader_twin.config import SCHEMA, TwinConfig, config_value, load_config, updated
-from roadheader_twin.config.loading import resolve_condition
+from roadheader_twin.core.config import SCHEMA, TwinConfig, config_value, load_config, updated
+from roadheader_twin.core.config.loading import resolve_condition
+from roadheader_twin.core.model.scenario import Scenario, check_scenario, condition_scenario, read_scenario
+from roadheader_twin.core.model.step_control import resolve_step
 from roadheader_twin.errors import ConfigError, TwinError
-from roadheader_twin.model.scenario import Scenario, check_scenario, condition_scenario, read_scenario
-from roadheader_twin.model.step_control import resolve_step
 from roadheader_twin.ros.registry import known_parameters
 
 MODES = ("paced", "fast")

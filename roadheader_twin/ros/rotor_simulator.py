@@ -32,15 +32,15 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import LoadBlock, StateBlock
+from roadheader_twin.core.blocks import LoadBlock, StateBlock
+from roadheader_twin.core.model.fault_switch import FaultSwitch
+from roadheader_twin.core.model.integrator import RotorIntegrator, concatenate_states
+from roadheader_twin.core.model.scenario import apply_scenario
+from roadheader_twin.core.model.schedule import ScheduleError
+from roadheader_twin.core.model.warmup import compile_kernels
 from roadheader_twin.errors import ConfigError, SimulationDivergedError
 from roadheader_twin.io.wire.messages import clock_fields, load_block_from_msg, rotor_state_fields
 from roadheader_twin.io.wire.operating import event_from_msg, live_changes_of
-from roadheader_twin.model.fault_switch import FaultSwitch
-from roadheader_twin.model.integrator import RotorIntegrator, concatenate_states
-from roadheader_twin.model.scenario import apply_scenario
-from roadheader_twin.model.schedule import ScheduleError
-from roadheader_twin.model.warmup import compile_kernels
 from roadheader_twin.ros import qos
 from roadheader_twin.ros.common import POLL_S, BlockStage, StageFailedError, run_node
 from roadheader_twin.ros.params import ParameterError, ParamSpec, positive

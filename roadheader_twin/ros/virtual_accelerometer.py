@@ -17,11 +17,11 @@ from roadheader_twin_msgs.msg import AccelerationBlock, RotorState
 from sensor_msgs.msg import Imu
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import SensorBlock, StateBlock
-from roadheader_twin.channels import sensor_channels
+from roadheader_twin.core.blocks import SensorBlock, StateBlock
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.sensor import VirtualAccelerometer
 from roadheader_twin.io.wire.messages import acceleration_block_fields, imu_fields, point_axes, state_block_from_msg
 from roadheader_twin.ros.common import BlockStage, StageFailedError, run_node
-from roadheader_twin.sensor import VirtualAccelerometer
 
 NAME = "virtual_accelerometer"
 

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roadheader_twin.blocks import SensorBlock
-from roadheader_twin.config import load_config
+from roadheader_twin.core.blocks import SensorBlock
+from roadheader_twin.core.config import load_config
 from roadheader_twin.monitor.baseline import (
     Baseline,
     BaselineError,
@@ -102,7 +102,7 @@ def indicator_values(c: ChannelCondition) -> dict[str, float]:
 
 def baseline_run(settings: SweepSettings, spec: RunSpec) -> Row:
     """One healthy run -> a row with its window series (a Dask task: never raises, a bad run is `failed`)."""
-    from roadheader_twin.simulate import run
+    from roadheader_twin.core.simulate import run
 
     row = empty_row(spec, "ok", "")
     try:

@@ -30,8 +30,8 @@ from typing import Any, get_args
 import numpy as np
 from scipy.stats import qmc
 
-from roadheader_twin.channels import SensorChannel, sensor_channels
-from roadheader_twin.config import (
+from roadheader_twin.core.channels import SensorChannel, sensor_channels
+from roadheader_twin.core.config import (
     SCHEMA,
     TwinConfig,
     check_consistency,
@@ -42,8 +42,8 @@ from roadheader_twin.config import (
     with_values,
     yaml_load,
 )
+from roadheader_twin.core.model.scenario import ScenarioStep
 from roadheader_twin.errors import ConfigError
-from roadheader_twin.model.scenario import ScenarioStep
 
 STEP_DEFAULT = "integrator.step_control=period_error"  # sweeps use the accuracy-controlled step unless --set
 SAMPLE_SEED = 20220083  # generator seed of --sample designs (Actuators 2022, 11, 83): fixed for reproducibility

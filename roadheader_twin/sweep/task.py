@@ -26,12 +26,12 @@ from typing import TYPE_CHECKING, Any
 
 from roadheader_twin.analysis.peaks import find_psd_peaks
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.channels import Channel, sensor_channels
-from roadheader_twin.config import TwinConfig, load_config
+from roadheader_twin.core.channels import Channel, sensor_channels
+from roadheader_twin.core.config import TwinConfig, load_config
+from roadheader_twin.core.records import acceleration_channels
+from roadheader_twin.core.simulate import SimulationResult, run
 from roadheader_twin.errors import TwinError
 from roadheader_twin.output import channel_statistics
-from roadheader_twin.records import acceleration_channels
-from roadheader_twin.simulate import SimulationResult, run
 from roadheader_twin.sweep.design import STEP_DEFAULT, RunSpec, SweepSettings
 
 if TYPE_CHECKING:
@@ -92,9 +92,9 @@ def _config(condition: str, overrides: tuple[str, ...]) -> TwinConfig:
 @functools.cache
 def warm_up() -> float:
     """Compile (or load from the cache) every kernel in this process, once; returns the seconds it took."""
-    from roadheader_twin.model.rotor import build_rotor
-    from roadheader_twin.model.step_control import resolve_step
-    from roadheader_twin.model.warmup import compile_kernels
+    from roadheader_twin.core.model.rotor import build_rotor
+    from roadheader_twin.core.model.step_control import resolve_step
+    from roadheader_twin.core.model.warmup import compile_kernels
 
     config = _config("fp6", (STEP_DEFAULT,))
     rotor = build_rotor(config)

@@ -20,9 +20,9 @@ import re
 
 import numpy as np
 
-from roadheader_twin.blocks import StateBlock
-from roadheader_twin.config import TwinConfig
-from roadheader_twin.model.dofs import PHI1, PHIH
+from roadheader_twin.core.blocks import StateBlock
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.dofs import PHI1, PHIH
 from roadheader_twin.telemetry.sample import MachineSample
 
 _FP = re.compile(r"^fp(\d+(?:\.\d+)?)$")
@@ -38,7 +38,7 @@ class MachineEmulator:
     """Turns the machine twin's rotor states into MachineSamples (module text)."""
 
     def __init__(self, config: TwinConfig) -> None:
-        from roadheader_twin.model.rotor import build_rotor
+        from roadheader_twin.core.model.rotor import build_rotor
 
         rotor = build_rotor(config)
         self.omega = rotor.loads.kin.omega  # rad/s

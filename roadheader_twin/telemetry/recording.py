@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
-from roadheader_twin.channels import Channel
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.errors import ArgumentError
 from roadheader_twin.io.lms.common import fail, point_direction_from_name
 from roadheader_twin.io.lms.reader import read_channels

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from roadheader_twin.analysis.spectra import HANN_ENBW_BINS
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 
 FR_55RPM = 55.0 / 60.0  # E-T5: 0.9167 Hz, not the printed 0.92
 

@@ -19,8 +19,8 @@ from roadheader_twin.analysis.compare import run_compare
 from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.analysis.reference import load_paper_reference
 from roadheader_twin.analysis.report import write_report
-from roadheader_twin.channels import Channel
-from roadheader_twin.config import load_config
+from roadheader_twin.core.channels import Channel
+from roadheader_twin.core.config import load_config
 from roadheader_twin.io.lms.uff import write_uff
 
 # fp6's lines of f_r, f_m and A-B1 without the modes; the synthetic lateral channels carry mesh lines, which a

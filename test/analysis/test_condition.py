@@ -7,10 +7,10 @@ import pytest
 from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.analysis.peaks import candidate_lines, find_psd_peaks, label_frequency
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import load_config
-from roadheader_twin.records import acceleration_channels
-from roadheader_twin.simulate import run
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.records import acceleration_channels
+from roadheader_twin.core.simulate import run
 
 
 def test_fp6_lines_are_the_spec_numbers() -> None:

@@ -56,7 +56,7 @@ def test_a_speed_that_is_not_positive_is_refused() -> None:
 def test_the_monitor_order_spectra_hold_the_orders_through_a_ramp() -> None:
     """ConditionMonitor told the speed at every block (as RotorState does) gives, with each spectrum, order
     spectra whose 3rd order holds 2.0 (2 %) all through the 55 -> 27 r/min ramp."""
-    from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
+    from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
     from roadheader_twin.monitor.core import ConditionMonitor
 
     t = np.arange(round(RAMP_S * FS)) / FS

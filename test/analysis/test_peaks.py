@@ -17,7 +17,7 @@ from roadheader_twin.analysis.peaks import (
     match_peaks,
 )
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
 
 FP6 = RunCondition.from_config(load_config("fp6"), with_modes=False)
 

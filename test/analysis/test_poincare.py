@@ -7,7 +7,7 @@ import pytest
 from synthetic import FR_55RPM
 
 from roadheader_twin.analysis.poincare import phase_section, section_times
-from roadheader_twin.channels import Channel
+from roadheader_twin.core.channels import Channel
 
 
 def _state(freq: float, fs: float = 10_000.0, duration: float = 20.0) -> tuple[Channel, Channel]:

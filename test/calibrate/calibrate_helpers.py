@@ -9,11 +9,11 @@ from pathlib import Path
 from twin_cli import run_twin
 
 from roadheader_twin.analysis.spectra import resample_to
-from roadheader_twin.channels import Channel, sensor_channels
-from roadheader_twin.config import load_config
+from roadheader_twin.core.channels import Channel, sensor_channels
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.records import acceleration_channels
+from roadheader_twin.core.simulate import run
 from roadheader_twin.io.lms.uff import write_uff
-from roadheader_twin.records import acceleration_channels
-from roadheader_twin.simulate import run
 from roadheader_twin.sweep.design import STEP_DEFAULT, format_value
 
 # the "machine": parameters away from their defaults (fp6: V 0.5, alpha auto 97.2 1/s, xi_h 0.03, P_cut 260 kW)

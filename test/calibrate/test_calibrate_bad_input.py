@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from roadheader_twin.channels import Channel
 from roadheader_twin.cli import main
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.io.lms.uff import write_uff
 
 

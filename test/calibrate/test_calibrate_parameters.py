@@ -10,8 +10,8 @@ import pytest
 from roadheader_twin.calibrate.errors import CalibrationError
 from roadheader_twin.calibrate.features import MIN_BINS, band_grid, bins_per_band, twin_axis, windowed_max
 from roadheader_twin.calibrate.parameters import DEFAULT_FIT, LINEAR, LOG, fit_parameters, parse_fit
-from roadheader_twin.config import load_config
-from roadheader_twin.model.loads import load_model
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.loads import load_model
 
 
 def test_the_default_set_is_the_issue_9_set_with_numeric_starts() -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from calibrate_helpers import MEASURED_NAMES, TRUE_VALUES, map_arguments, twin, write_measurement
 
-from roadheader_twin.config import config_value, load_config
+from roadheader_twin.core.config import config_value, load_config
 
 pytestmark = pytest.mark.slow
 

@@ -22,7 +22,7 @@ import yaml
 
 from roadheader_twin.calibrate.check import table2_check
 from roadheader_twin.commands.sources import DEFAULT_CONDITION
-from roadheader_twin.config import condition_provenance, config_dir, load_config
+from roadheader_twin.core.config import condition_provenance, config_dir, load_config
 from roadheader_twin.errors import ConfigError
 
 CONDITION = "fp6_paper"

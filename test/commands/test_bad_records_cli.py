@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from roadheader_twin.channels import Channel
 from roadheader_twin.cli import main
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.io.lms.uff import write_uff
 
 STATE_KEYS = ("t", "q", "qd", "qdd", "bearing_force", "head_load", "newton_iterations")

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 import pyuff
 
-from roadheader_twin.channels import sensor_channels
 from roadheader_twin.cli import main
 from roadheader_twin.commands.sources import load_twin_channels
-from roadheader_twin.config import load_config
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
 from roadheader_twin.io.lms.reader import read_uff
 
 
@@ -87,7 +87,7 @@ def test_bad_source_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str])
 
 def test_compare_with_a_channel_map(sim_dir: Path, tmp_path: Path) -> None:
     """--map pairs a twin channel with a measured one whose point and direction say nothing."""
-    from roadheader_twin.channels import Channel
+    from roadheader_twin.core.channels import Channel
     from roadheader_twin.io.lms.uff import write_uff
 
     rate = 2048.0
@@ -115,7 +115,7 @@ def test_compare_with_a_channel_map(sim_dir: Path, tmp_path: Path) -> None:
 def test_a_map_that_names_nothing_is_refused(
     sim_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], text: str
 ) -> None:
-    from roadheader_twin.channels import Channel
+    from roadheader_twin.core.channels import Channel
     from roadheader_twin.io.lms.uff import write_uff
 
     shell = Channel("CH03", "7", "+Z", "m/s^2", 2048.0, 0.0, np.sin(np.arange(8192) / 10.0))

@@ -17,9 +17,9 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from roadheader_twin import topics
-from roadheader_twin.channels import sensor_channels
 from roadheader_twin.commands.sources import load_twin_channels
-from roadheader_twin.config import load_config
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
 from roadheader_twin.errors import BagError, ConfigError, DataFormatError
 from roadheader_twin.io.bag.blocks import write_blocks_bag
 from roadheader_twin.io.bag.reader import read_sensor_blocks
@@ -181,8 +181,8 @@ def test_a_bag_with_a_damaged_stored_configuration_names_the_bag(sim_dir: Path, 
     shutil.copytree(sim_dir / "bag", bag)
     meta = bag / "metadata.yaml"
     text = meta.read_text()
-    start = text.index("roadheader_twin.config:")
-    meta.write_text(text[:start] + "roadheader_twin.config: 'a: &a [*a'\n" + _after_custom_data(text, start))
+    start = text.index("roadheader_twin.core.config:")
+    meta.write_text(text[:start] + "roadheader_twin.core.config: 'a: &a [*a'\n" + _after_custom_data(text, start))
     with pytest.raises(BagError, match=r"stored configuration: .*custom_data roadheader_twin\.config"):
         load_twin_channels(bag)
 

@@ -27,10 +27,10 @@ import pytest
 from cdp import Browser, chromium_path
 from foxglove_client import FoxgloveClient, Received
 
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.simulate import run
 from roadheader_twin.io.wire.typestore import twin_typestore
 from roadheader_twin.monitor.core import ConditionMonitor
-from roadheader_twin.simulate import run
 
 pytestmark = [pytest.mark.dds, pytest.mark.skipif(chromium_path() is None, reason="no chromium (tools/setup_env.sh)")]
 

@@ -32,7 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 from residual_helpers import synthetic_baseline
 from roadheader_twin_msgs.msg import AccelerationBlock, OperatingPoint
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
 from roadheader_twin.io.wire.messages import acceleration_block_fields, header_fields, time_ns
 from roadheader_twin.monitor.baseline import write_baseline
 from roadheader_twin.monitor.speed import SpeedTrack

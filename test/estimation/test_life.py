@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
 from roadheader_twin.estimation.life import bearing_life, dynamic_load_rating, equivalent_load, l10_hours
 
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
-from roadheader_twin.config import load_config
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
+from roadheader_twin.core.config import load_config
 from roadheader_twin.estimation.online import OnlineEstimator
 
 FS, BLOCK = 2048.0, 128

@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import load_config
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.dofs import XS, YS
+from roadheader_twin.core.model.modes import linearised_stiffness, modal_analysis
+from roadheader_twin.core.model.rotor import Rotor, build_rotor
 from roadheader_twin.estimation.kalman import Tuning, smooth_record, steady_filter
 from roadheader_twin.estimation.observability import observability
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model, natural_frequencies
-from roadheader_twin.model.dofs import XS, YS
-from roadheader_twin.model.modes import linearised_stiffness, modal_analysis
-from roadheader_twin.model.rotor import Rotor, build_rotor
 
 FS = 2048.0
 

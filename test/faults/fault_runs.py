@@ -7,9 +7,9 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.blocks import StateBlock
-from roadheader_twin.config import TwinConfig, load_config
-from roadheader_twin.simulate import run
+from roadheader_twin.core.blocks import StateBlock
+from roadheader_twin.core.config import TwinConfig, load_config
+from roadheader_twin.core.simulate import run
 
 FloatArray = npt.NDArray[np.float64]
 FAST = ["integrator.step_control=period_error"]  # 250 us: accurate below 400 Hz (docs/model.md)

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from fault_runs import config_with
 
+from roadheader_twin.core.model.fault_switch import FaultSwitch
+from roadheader_twin.core.model.loads import LoadGenerator
 from roadheader_twin.errors import ConfigError
-from roadheader_twin.model.fault_switch import FaultSwitch
-from roadheader_twin.model.loads import LoadGenerator
 
 
 @pytest.mark.parametrize(

@@ -12,15 +12,15 @@ import numpy as np
 import pytest
 from fault_runs import config_with, line_amplitude, revolutions_record
 
-from roadheader_twin.blocks import StateBlock
-from roadheader_twin.config import TwinConfig
-from roadheader_twin.model import signatures
-from roadheader_twin.model.bearing import bearing_force, make_bearing
-from roadheader_twin.model.dofs import PHIH, X2, XH, YH
-from roadheader_twin.model.faults import fault_parameters, roller_gaps
-from roadheader_twin.model.integrator import RotorIntegrator
-from roadheader_twin.model.loads import LoadGenerator
-from roadheader_twin.model.step_control import resolve_step
+from roadheader_twin.core.blocks import StateBlock
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.dofs import PHIH, X2, XH, YH
+from roadheader_twin.core.model import signatures
+from roadheader_twin.core.model.bearing import bearing_force, make_bearing
+from roadheader_twin.core.model.faults import fault_parameters, roller_gaps
+from roadheader_twin.core.model.integrator import RotorIntegrator
+from roadheader_twin.core.model.loads import LoadGenerator
+from roadheader_twin.core.model.step_control import resolve_step
 
 REVOLUTIONS = 8  # 8.73 s at fp6: one bin = f_r / 8 = 0.115 Hz, below the f_r sideband spacing
 BEARING_FORCE = {"b1": (0, 1), "b2": (2, 3)}  # columns of StateBlock.bearing_force

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from fault_runs import config_with, line_amplitude, revolutions_record
 
-from roadheader_twin.model.faults import LostPicks
-from roadheader_twin.model.loads import LoadGenerator
-from roadheader_twin.model.signatures import lost_pick_response
+from roadheader_twin.core.model.faults import LostPicks
+from roadheader_twin.core.model.loads import LoadGenerator
+from roadheader_twin.core.model.signatures import lost_pick_response
 
 
 def test_lost_picks_are_zero_from_the_onset_and_untouched_before() -> None:

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from fault_runs import config_with
 
-from roadheader_twin.config import TwinConfig
-from roadheader_twin.model.signatures import lost_pick_response
+from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.signatures import lost_pick_response
+from roadheader_twin.core.simulate import run
 from roadheader_twin.monitor.alarms import OK, WARN, AlarmEvent, AlarmLimits
 from roadheader_twin.monitor.core import ConditionMonitor, MonitorSettings
-from roadheader_twin.simulate import run
 
 WINDOW_S = 4.0  # s, the velocity RMS window: the random-load scatter of 1 s windows is +-30 %
 BROKEN_HELIX = "faults.lost_picks.picks=[9, 10, 11, 12, 13, 14, 15, 16, 17, 18]"  # helix 0, lines 9-18

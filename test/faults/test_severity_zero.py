@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from fault_runs import config_with
 
-from roadheader_twin.simulate import run
+from roadheader_twin.core.simulate import run
 
 ZERO_SEVERITY = [  # every fault with its other fields moved but its severity zero
     ["faults.bearing_wear.bearing=b1", "faults.bearing_wear.onset=0.2", "faults.bearing_wear.clearance_final=3e-5"],

@@ -10,11 +10,11 @@ import pytest
 from roadheader_twin.analysis.condition import RunCondition
 from roadheader_twin.analysis.peaks import candidate_lines, find_psd_peaks
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.channels import Channel
-from roadheader_twin.config import load_config
-from roadheader_twin.model import signatures as sig
-from roadheader_twin.model.faults import active_faults, clearance_at, dent_depth, wrap_angle
-from roadheader_twin.model.rotor import build_rotor, mean_head_load
+from roadheader_twin.core.channels import Channel
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model import signatures as sig
+from roadheader_twin.core.model.faults import active_faults, clearance_at, dent_depth, wrap_angle
+from roadheader_twin.core.model.rotor import build_rotor, mean_head_load
 
 FR = 55.0 / 60.0  # E-T5
 

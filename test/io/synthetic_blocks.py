@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from roadheader_twin.blocks import N_DOF, LoadBlock, SensorBlock, SensorChannelInfo, StateBlock
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import load_config
+from roadheader_twin.core.blocks import N_DOF, LoadBlock, SensorBlock, SensorChannelInfo, StateBlock
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
 
 LOAD_PERIOD = 0.25e-3  # s (A-N2)
 STATE_PERIOD = 100e-6  # s (A-N7)

@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import LoadBlock, SensorBlock, StateBlock
+from roadheader_twin.core.blocks import LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.errors import BagError
 from roadheader_twin.io.bag.blocks import write_blocks_bag
 from roadheader_twin.io.bag.reader import (

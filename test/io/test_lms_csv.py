@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from roadheader_twin.channels import Channel
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.errors import DataFormatError
 from roadheader_twin.io.lms.common import normalise_unit
 from roadheader_twin.io.lms.csv_file import read_csv_channels, write_csv_channels

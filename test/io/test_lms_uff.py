@@ -9,7 +9,7 @@ import pytest
 import pyuff
 
 from roadheader_twin.analysis.spectra import welch_psd
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.errors import DataFormatError
 from roadheader_twin.io.lms.reader import read_lms
 from roadheader_twin.io.lms.uff import read_uff, write_uff

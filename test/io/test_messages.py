@@ -11,7 +11,7 @@ import pytest
 import synthetic_blocks as sb
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.core.blocks import SensorBlock
 from roadheader_twin.io.wire import messages as m
 from roadheader_twin.io.wire.typestore import twin_typestore
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 from healthy_runs import ALERT_Q, BASELINE_SEEDS, DURATION_S, HELD_OUT, TRIP_Q
 
-from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.core.blocks import SensorBlock
 from roadheader_twin.monitor.baseline import Baseline
 
 
@@ -27,8 +27,8 @@ def healthy_baseline() -> Baseline:
 @pytest.fixture(scope="session")
 def held_out_blocks() -> dict[int, list[SensorBlock]]:
     """The SensorBlocks (warm-up included, as a live monitor sees them) of the held-out seeds."""
-    from roadheader_twin.config import load_config
-    from roadheader_twin.simulate import run
+    from roadheader_twin.core.config import load_config
+    from roadheader_twin.core.simulate import run
 
     config = load_config("fp6")
     return {seed: run(config, seed, DURATION_S).sensor for seed in HELD_OUT}

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from healthy_runs import ALERT_Q, BASELINE_SEEDS, DURATION_S, HELD_OUT, TRIP_Q
 
-from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.core.blocks import SensorBlock
 from roadheader_twin.monitor.alarms import ERROR, OK, WARN
 from roadheader_twin.monitor.baseline import (
     Baseline,

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo, StateBlock
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.monitor import indicators as ind
 from roadheader_twin.monitor.alarms import ERROR, AlarmLimits
 from roadheader_twin.monitor.core import (

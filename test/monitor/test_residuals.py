@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from healthy_runs import ALERT_Q, DURATION_S, HELD_OUT, TRIP_Q
 
-from roadheader_twin.blocks import SensorBlock
+from roadheader_twin.core.blocks import SensorBlock
 from roadheader_twin.monitor.alarms import ERROR, OK, WARN
 from roadheader_twin.monitor.baseline import Baseline, BaselineError
 from roadheader_twin.monitor.core import ConditionMonitor

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 from twin_cli import run_twin
 
-from roadheader_twin.config import load_config
-from roadheader_twin.errors import ConfigError
-from roadheader_twin.model.loads import load_model, operating_schedule
-from roadheader_twin.model.operating import OperatingPoint, point_config, shape_coefficients
-from roadheader_twin.model.rotor import build_rotor
-from roadheader_twin.model.scenario import (
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.loads import load_model, operating_schedule
+from roadheader_twin.core.model.operating import OperatingPoint, point_config, shape_coefficients
+from roadheader_twin.core.model.rotor import build_rotor
+from roadheader_twin.core.model.scenario import (
     ScenarioStep,
     apply_scenario,
     parse_scenario,
@@ -23,7 +22,8 @@ from roadheader_twin.model.scenario import (
     scenario_of_changes,
     scenario_yaml,
 )
-from roadheader_twin.model.schedule import ScheduleError
+from roadheader_twin.core.model.schedule import ScheduleError
+from roadheader_twin.errors import ConfigError
 
 
 @pytest.mark.parametrize("condition", ["fp6", "fp10"])
@@ -105,7 +105,7 @@ def test_bad_scenarios_are_one_line(tmp_path: Path, text: str, expected: str) ->
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     with pytest.raises(ConfigError) as info:
-        from roadheader_twin.model.scenario import check_scenario
+        from roadheader_twin.core.model.scenario import check_scenario
 
         check_scenario(load_config("fp6"), read_scenario(path), str(path))
     message = str(info.value)
@@ -136,7 +136,7 @@ def test_late_changes_are_refused() -> None:
 
 def test_a_scenario_run_is_the_fixed_run_until_its_first_change() -> None:
     """Bit for bit up to the block before the first change (the condition's factors, the fixed-point loop)."""
-    from roadheader_twin.simulate import run
+    from roadheader_twin.core.simulate import run
 
     config = load_config("fp6")
     scenario = (ScenarioStep(t=0.23, ramp_s=0.1, speed_rpm=45.0, rock_f=7.0),)

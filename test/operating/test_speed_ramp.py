@@ -7,11 +7,11 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from roadheader_twin.config import load_config
-from roadheader_twin.model.dofs import PHIH, XH
-from roadheader_twin.model.loads import operating_schedule
-from roadheader_twin.model.scenario import ScenarioStep, apply_scenario
-from roadheader_twin.simulate import SimulationResult, run
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.dofs import PHIH, XH
+from roadheader_twin.core.model.loads import operating_schedule
+from roadheader_twin.core.model.scenario import ScenarioStep, apply_scenario
+from roadheader_twin.core.simulate import SimulationResult, run
 
 FloatArray = npt.NDArray[np.float64]
 RAMP_AT, RAMP_S = 1.0, 1.0  # analysed s

@@ -22,7 +22,7 @@ def test_nested_fields_and_arrays() -> None:
     from roadheader_twin_msgs.msg import AccelerationBlock
     from sensor_msgs.msg import Imu
 
-    from roadheader_twin.blocks import SensorBlock, SensorChannelInfo
+    from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo
     from roadheader_twin.io.wire.messages import acceleration_block_fields, imu_fields, sensor_block_from_msg
     from roadheader_twin.ros.convert import to_msg
 

@@ -22,9 +22,9 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from roadheader_twin import topics
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.simulate import run
 from roadheader_twin.io.bag.reader import read_bag, read_state_blocks
-from roadheader_twin.simulate import run
 
 pytestmark = pytest.mark.dds
 

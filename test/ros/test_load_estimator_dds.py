@@ -25,13 +25,13 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
 
-from roadheader_twin.blocks import SensorBlock
-from roadheader_twin.config import load_config
+from roadheader_twin.core.blocks import SensorBlock
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.simulate import run
 from roadheader_twin.estimation.online import OnlineEstimator
 from roadheader_twin.io.wire.messages import acceleration_block_fields
 from roadheader_twin.ros import qos
 from roadheader_twin.ros.convert import to_msg
-from roadheader_twin.simulate import run
 
 pytestmark = pytest.mark.dds
 

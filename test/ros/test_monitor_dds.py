@@ -30,7 +30,7 @@ from rclpy.signals import SignalHandlerOptions
 from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, RotorState, Spectrum
 from std_srvs.srv import Trigger
 
-from roadheader_twin.blocks import SensorBlock, SensorChannelInfo, StateBlock
+from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.io.wire.messages import acceleration_block_fields, rotor_state_fields
 from roadheader_twin.monitor.core import ConditionMonitor, MonitorSettings
 from roadheader_twin.ros import qos

@@ -6,7 +6,8 @@ from __future__ import annotations
 import pytest
 
 from roadheader_twin.errors import ArgumentError
-from roadheader_twin.ros.bringup import BringupOptions, check_monitor_params, params_document, parse_monitor_params
+from roadheader_twin.ros.bringup import check_monitor_params, params_document, parse_monitor_params
+from roadheader_twin.ros.bringup_options import BringupOptions
 
 
 def test_values_are_read_as_yaml_and_land_in_the_monitor_section() -> None:

@@ -77,9 +77,9 @@ def loaded_after(statement: str) -> set[str]:
 
 
 def test_the_probe_sees_what_a_module_loads() -> None:
-    assert loaded_after("import roadheader_twin.model.loads") >= {"numba", "scipy"}
-    assert "scipy.signal" in loaded_after("import roadheader_twin.sensor")
-    assert "numba" not in loaded_after("import roadheader_twin.model.step_control")  # the model only when used
+    assert loaded_after("import roadheader_twin.core.model.loads") >= {"numba", "scipy"}
+    assert "scipy.signal" in loaded_after("import roadheader_twin.core.sensor")
+    assert "numba" not in loaded_after("import roadheader_twin.core.model.step_control")  # the model only when used
 
 
 @pytest.mark.parametrize("module", sorted(STATEMENTS))

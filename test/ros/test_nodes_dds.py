@@ -284,9 +284,9 @@ def test_launch_file_compiles(tmp_path: Path) -> None:
 def test_up_record_fast_bag_equals_simulate(tmp_path: Path) -> None:
     """`up --mode fast --record DIR`: recorder first, stopped last; the bag's rotor states and loads are
     run()'s, bit for bit, and every reliable topic is complete (one end-of-run marker per block topic)."""
-    from roadheader_twin.config import load_config
+    from roadheader_twin.core.config import load_config
+    from roadheader_twin.core.simulate import run
     from roadheader_twin.io.bag.reader import bag_info, read_load_blocks, read_state_blocks
-    from roadheader_twin.simulate import run
 
     record = tmp_path / "rec"
     proc = _start_up(tmp_path, "--mode", "fast", "--duration", "1.0", "--seed", "2", "--record", str(record))

@@ -24,13 +24,13 @@ from rosgraph_msgs.msg import Clock
 from twin_cli import run_twin
 
 from roadheader_twin import topics
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.scenario import read_scenario
+from roadheader_twin.core.model.schedule import OperatingRequest
+from roadheader_twin.core.simulate import run
 from roadheader_twin.io.bag.reader import read_bag, read_state_blocks
 from roadheader_twin.io.wire.operating import request_fields
-from roadheader_twin.model.scenario import read_scenario
-from roadheader_twin.model.schedule import OperatingRequest
 from roadheader_twin.ros.convert import to_msg
-from roadheader_twin.simulate import run
 
 pytestmark = pytest.mark.dds
 

@@ -1,4 +1,4 @@
-"""The three node processes over real DDS in fast mode reproduce `roadheader_twin.simulate.run` exactly.
+"""The three node processes over real DDS in fast mode reproduce `roadheader_twin.core.simulate.run` exactly.
 
 One run of the pipeline (1.5 s + 0.5 s warm-up, fp6, seed 3) per variant is shared by the tests of this module:
 the MODEL.md defaults, the cantilever shell (shell.enabled, 11 DOFs, the shell.* and cutting_arm.ay
@@ -19,9 +19,14 @@ import pipeline_helpers
 import pytest
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import SensorBlock, StateBlock
-from roadheader_twin.channels import sensor_channels
-from roadheader_twin.config import load_config
+from roadheader_twin.core.blocks import SensorBlock, StateBlock
+from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.model.integrator import concatenate_states
+from roadheader_twin.core.model.loads import operating_schedule
+from roadheader_twin.core.model.scenario import apply_scenario, read_scenario
+from roadheader_twin.core.sensor import VirtualAccelerometer, concatenate_sensor
+from roadheader_twin.core.simulate import SimulationResult, run
 from roadheader_twin.io.bag.reader import concat_blocks
 from roadheader_twin.io.wire.messages import (
     imu_fields,
@@ -30,11 +35,6 @@ from roadheader_twin.io.wire.messages import (
     state_block_from_msg,
     wrench_fields,
 )
-from roadheader_twin.model.integrator import concatenate_states
-from roadheader_twin.model.loads import operating_schedule
-from roadheader_twin.model.scenario import apply_scenario, read_scenario
-from roadheader_twin.sensor import VirtualAccelerometer, concatenate_sensor
-from roadheader_twin.simulate import SimulationResult, run
 
 pytestmark = pytest.mark.dds
 

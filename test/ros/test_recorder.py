@@ -233,7 +233,7 @@ def test_readiness_waits_for_the_imu_of_every_configured_point(tmp_path: Path, e
     the shell's points are waited for like the base ones; nothing is read from a fixed channel list."""
     import yaml
 
-    from roadheader_twin.config import load_config
+    from roadheader_twin.core.config import load_config
 
     config = load_config("fp6", ["shell.enabled=true", "sensor_points.mid.ax.x2=0.5", "sensor_points.mid.ax.xh=0.5"])
     config_file = tmp_path / "config.yaml"

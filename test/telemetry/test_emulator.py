@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from roadheader_twin.blocks import StateBlock
-from roadheader_twin.config import load_config
-from roadheader_twin.model.dofs import PHI1, PHIH
+from roadheader_twin.core.blocks import StateBlock
+from roadheader_twin.core.config import load_config
+from roadheader_twin.core.dofs import PHI1, PHIH
 from roadheader_twin.telemetry.emulator import MachineEmulator, condition_rock_f
 
 N, PERIOD = 1000, 1e-4  # one 0.1 s block at the output interval (A-N7)

@@ -25,7 +25,7 @@ from roadheader_twin_msgs.msg import AccelerationBlock, MachineState, OperatingP
 from ros_listener import Listener, dds_helpers
 
 from roadheader_twin import topics
-from roadheader_twin.config import load_config
+from roadheader_twin.core.config import load_config
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 

@@ -21,7 +21,7 @@ from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators
 from ros_listener import Listener, dds_helpers
 
 from roadheader_twin import topics
-from roadheader_twin.channels import Channel
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.io.bag.topics import RELIABLE_QOS
 from roadheader_twin.io.bag.writer import BagWriter
 from roadheader_twin.io.lms.uff import write_uff

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from roadheader_twin.calibrate.uncertainty import ParameterEstimate
-from roadheader_twin.config import config_value, load_config, with_values
+from roadheader_twin.core.config import config_value, load_config, with_values
 from roadheader_twin.errors import PathError
 from roadheader_twin.sweep.design import format_value
 

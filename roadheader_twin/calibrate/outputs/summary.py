@@ -18,7 +18,7 @@ from roadheader_twin.calibrate.optimizer import FD_STEP, FTOL, GTOL, XTOL
 from roadheader_twin.calibrate.parameters import shell_hook_status
 from roadheader_twin.calibrate.task import feature_column
 from roadheader_twin.calibrate.uncertainty import MAX_CORRELATION
-from roadheader_twin.channels import FloatArray, Spectrum
+from roadheader_twin.core.channels import FloatArray, Spectrum
 from roadheader_twin.io.lms.common import point_direction_from_name
 from roadheader_twin.sweep.task import Row
 

@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 
 from roadheader_twin import topics
-from roadheader_twin.blocks import LoadBlock, SensorBlock, StateBlock
+from roadheader_twin.core.blocks import LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.io.bag.metadata import CONFIG_KEY
 from roadheader_twin.io.bag.writer import BagWriter
 from roadheader_twin.io.wire.messages import (

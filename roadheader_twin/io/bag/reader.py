@@ -21,7 +21,7 @@ from rosbags.typesys import get_types_from_msg
 from rosbags.typesys.store import Typestore
 
 from roadheader_twin import topics as twin_topics
-from roadheader_twin.blocks import LoadBlock, SensorBlock, StateBlock
+from roadheader_twin.core.blocks import LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.errors import BagError
 from roadheader_twin.io.bag.metadata import REPAIR_HINT, BagMetadata, one_line, read_metadata
 from roadheader_twin.io.wire.messages import load_block_from_msg, sensor_block_from_msg, state_block_from_msg

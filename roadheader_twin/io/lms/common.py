@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.errors import DataFormatError
 
 FloatArray = npt.NDArray[np.float64]

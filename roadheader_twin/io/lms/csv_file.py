@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roadheader_twin.channels import Channel
+from roadheader_twin.core.channels import Channel
 from roadheader_twin.io.lms.common import (
     Measurement,
     check_uniform,

@@ -11,8 +11,8 @@ from __future__ import annotations
 import stat
 from pathlib import Path
 
-from roadheader_twin.channels import Channel, Spectrum
 from roadheader_twin.checks import probe
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.io.lms.common import Measurement, fail
 from roadheader_twin.io.lms.csv_file import read_csv_channels, write_csv_channels
 from roadheader_twin.io.lms.testlab_mat import read_testlab_mat

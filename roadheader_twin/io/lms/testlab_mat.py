@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import scipy.io
 
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.io.lms.common import Measurement, check_finite, check_time_increment, fail, normalise_unit
 
 _LABEL_UNITS = {"acceleration": "m/s^2", "angular acceleration": "rad/s^2", "velocity": "m/s",

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import pyuff
 
-from roadheader_twin.channels import Channel, Spectrum
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.io.lms.common import (
     Measurement,
     check_finite,

@@ -31,7 +31,7 @@ import numpy.typing as npt
 from rosbags.interfaces import Nodetype
 from rosbags.typesys.store import Typestore
 
-from roadheader_twin.blocks import LoadBlock, SensorBlock, SensorChannelInfo, StateBlock
+from roadheader_twin.core.blocks import LoadBlock, SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.topics import ROTOR_FRAME, frame_of
 
 Fields = dict[str, Any]

@@ -6,9 +6,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from roadheader_twin.core.model.operating import OperatingPoint
+from roadheader_twin.core.model.schedule import Change, OperatingRequest
 from roadheader_twin.io.wire.messages import header_fields
-from roadheader_twin.model.operating import OperatingPoint
-from roadheader_twin.model.schedule import Change, OperatingRequest
 
 Fields = dict[str, Any]
 
