@@ -6,8 +6,9 @@ For each RotorState block of the machine twin (`up --machine-emulator`):
   point, phi_h' the perturbation rate of eq 22);
 * motor_power_kw = mean(T_1 x (omega + phi_1')) / 1000 with the motor torque T_1 = M_bar - c_m phi_1' of
   A-T2 (M_bar = P_cut / omega, c_m the slope of the torque-slip line): the motor's torque x speed;
-* swing_m_per_min from the condition; rock_f from the condition's name (fp6 -> 6, fp10 -> 10: the paper's
-  working conditions are named by their Protodyakonov f), NaN otherwise; rock_class "";
+* swing_m_per_min and rock_f from the typed operating point of the machine's configuration
+  (core.model.operating.OperatingPoint.from_config: drive.swing_m_per_min, load.rock_f, S-O2), so an
+  override `load.rock_f=8` of the machine is what it reports; rock_class "";
 * motor current and boom angles: NaN (not modelled).
 
 Stamped at the block's first sample (sim time), source "emulator", sequence = block count from 1.
@@ -16,22 +17,14 @@ Stamped at the block's first sample (sim time), source "emulator", sequence = bl
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
 from roadheader_twin.core.blocks import StateBlock
 from roadheader_twin.core.config import TwinConfig
 from roadheader_twin.core.dofs import PHI1, PHIH
+from roadheader_twin.core.model.operating import OperatingPoint
 from roadheader_twin.telemetry.sample import MachineSample
-
-_FP = re.compile(r"^fp(\d+(?:\.\d+)?)$")
-
-
-def condition_rock_f(condition: str) -> float:
-    """Protodyakonov f of a condition named fp<f> (fp6 -> 6.0); NaN for any other name."""
-    match = _FP.match(condition.strip().lower())
-    return float(match.group(1)) if match else math.nan
 
 
 class MachineEmulator:
@@ -44,8 +37,9 @@ class MachineEmulator:
         self.omega = rotor.loads.kin.omega  # rad/s
         self.mean_torque = rotor.mean_torque  # N*m, M_bar (A-T2)
         self.motor_damping = rotor.motor_damping  # N*m*s/rad, c_m (A-T2)
-        self.swing_m_per_min = config.drive.swing_m_per_min
-        self.rock_f = condition_rock_f(config.condition)
+        point = OperatingPoint.from_config(config)  # the point the machine runs at (S-O2)
+        self.swing_m_per_min = point.swing_m_per_min  # m/min
+        self.rock_f = point.rock_f  # -, Protodyakonov f
         self.sequence = 0
 
     def sample(self, block: StateBlock) -> MachineSample | None:

@@ -15,7 +15,7 @@ import pytest
 from roadheader_twin.core.blocks import StateBlock
 from roadheader_twin.core.config import load_config
 from roadheader_twin.core.dofs import PHI1, PHIH
-from roadheader_twin.telemetry.emulator import MachineEmulator, condition_rock_f
+from roadheader_twin.telemetry.emulator import MachineEmulator
 
 N, PERIOD = 1000, 1e-4  # one 0.1 s block at the output interval (A-N7)
 
@@ -49,10 +49,15 @@ def test_power_and_speed_are_the_motors_torque_times_speed(condition: str) -> No
     assert first.rock_f == float(condition[2:]) and math.isnan(first.motor_current_a)
 
 
-def test_the_end_of_run_marker_gives_no_sample_and_names_give_f() -> None:
+def test_the_end_of_run_marker_gives_no_sample() -> None:
     emulator = MachineEmulator(load_config("fp6"))
     empty = StateBlock(5, PERIOD, np.zeros((0, 9)), np.zeros((0, 9)), np.zeros((0, 9)), np.zeros((0, 4)),
                        np.zeros((0, 4)), np.zeros(0, dtype=np.uint8))
     assert emulator.sample(empty) is None
-    assert condition_rock_f("fp10") == 10.0 and condition_rock_f("FP6.5") == 6.5
-    assert math.isnan(condition_rock_f("custom")) and math.isnan(condition_rock_f("fp"))
+
+
+def test_f_and_swing_are_the_configured_operating_point_not_the_conditions_name() -> None:
+    config = load_config("fp6", ["load.rock_f=8.5", "drive.swing_m_per_min=1.2"])
+    sample = MachineEmulator(config).sample(block(0, 0.0, 0.0))
+    assert sample is not None
+    assert (sample.rock_f, sample.swing_m_per_min) == (8.5, 1.2)  # an fp6 name, an f = 8.5 machine
