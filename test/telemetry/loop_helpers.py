@@ -43,6 +43,7 @@ def load_index(msg: WrenchStamped) -> int:
 def start_twin(domain: int, log_dir: Path, *extra: str) -> subprocess.Popen[str]:
     """`up --follow --duration inf` (paced), its output to up.log beside log_dir (a pipe could fill over a long
     run; `up` clears its log dir)."""
+    log_dir.parent.mkdir(parents=True, exist_ok=True)
     with (log_dir.parent / "up.log").open("w") as log:
         return subprocess.Popen(
             [*CLI, "up", "--follow", "--duration", "inf", "--log-dir", str(log_dir), *extra],
