@@ -26,7 +26,14 @@ from roadheader_twin.core.model import system
 from roadheader_twin.core.model.bearing import cage_angle
 from roadheader_twin.core.model.equilibrium import bearing_terms, static_lateral
 from roadheader_twin.core.model.faults import active_faults, fault_parameters
-from roadheader_twin.core.model.kernel_data import LoadWindow, State, empty_record, kernel_model, kernel_parameters
+from roadheader_twin.core.model.kernel_data import (
+    LoadWindow,
+    State,
+    empty_record,
+    integrator_settings,
+    kernel_model,
+    kernel_parameters,
+)
 from roadheader_twin.core.model.loads import operating_schedule
 from roadheader_twin.core.model.newmark import kernel_for
 from roadheader_twin.core.model.projection import head_load
@@ -68,7 +75,7 @@ class RotorIntegrator:
         # the run's operating points (S-O5): the condition's until a change is added (a scenario, a live request)
         self.schedule = operating_schedule(config, self.rotor.loads)
         self.set_faults(config)
-        self.model = kernel_model(self.rotor, self.dt)
+        self.model = kernel_model(self.rotor, integrator_settings(config))
         self._kernel = kernel_for(self.model)
         self.dofs = self.rotor.dofs
         self.q = np.zeros(self.dofs.n)

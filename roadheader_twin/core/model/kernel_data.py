@@ -1,10 +1,10 @@
 """The compiled kernel's inputs and outputs, packed into a few typed, numba-compatible tuples of arrays.
 
-`KernelModel` is the rotor as the kernel sees it (matrices, bearings, picks), built once per integrator; `par`
-(slots.py) holds the scalars; `State`, `LoadWindow` and `Record` carry the state, the load factors and the
-recorded outputs of one call. The DOF tables (which DOFs the bearings, the mesh couplings and the loads act on)
-are not here: the kernel compiles dofs.py's tables in as constants (faster, docs/BENCHMARKS.md). More DOFs or
-bearings change dofs.py and these arrays, not the kernel.
+`KernelModel` is the rotor as the kernel sees it (matrices, bearings, picks, the integrator `Settings`), built
+once per integrator; `par` (slots.py) holds the other scalars; `State`, `LoadWindow` and `Record` carry the
+state, the load factors and the recorded outputs of one call. The DOF tables (which DOFs the bearings, the mesh
+couplings and the loads act on) are not here: the kernel compiles dofs.py's tables in as constants (faster,
+docs/BENCHMARKS.md). More DOFs or bearings change dofs.py and these arrays, not the kernel.
 """
 
 from __future__ import annotations
@@ -28,6 +28,29 @@ IntArray = npt.NDArray[np.int64]
 UIntArray = npt.NDArray[np.uint64]
 
 
+class Settings(NamedTuple):
+    """The integrator settings (A-N1, A-N7), read by name in the compiled loop; numba types a field by its
+    Python type (float64 or int64), so a field added or changed is a new type and a new cache key by itself."""
+
+    dt: float  # s, integration step
+    tolerance: float  # Newton tolerance on the displacement increment
+    max_iterations: int  # Newton iterations per step
+    max_displacement: float  # m, bound on the lateral DOFs
+    output_every: int  # record every n-th step
+
+
+def integrator_settings(config: TwinConfig) -> Settings:
+    """The Settings of a configuration (the exact values of its integrator section)."""
+    integ = config.integrator
+    return Settings(
+        dt=float(integ.dt),
+        tolerance=float(integ.tolerance),
+        max_iterations=int(integ.max_iterations),
+        max_displacement=float(integ.max_displacement),
+        output_every=int(integ.output_every),
+    )
+
+
 class KernelModel(NamedTuple):
     """The rotor for the kernel, in SI units; n DOFs, n_b bearings."""
 
@@ -46,6 +69,7 @@ class KernelModel(NamedTuple):
     roller_cos: FloatArray  # cos of the roller offsets 2 pi (i - 1)/N_b (eq 16), all bearings in a row
     roller_sin: FloatArray
     picks: PickArrays
+    settings: Settings
 
 
 class State(NamedTuple):
@@ -125,8 +149,9 @@ def bearing_table(bearings: tuple[Bearing, ...]) -> FloatArray:
     return table
 
 
-def kernel_model(rotor: Rotor, dt: float) -> KernelModel:
-    """The KernelModel of a rotor integrated with step dt (s)."""
+def kernel_model(rotor: Rotor, settings: Settings) -> KernelModel:
+    """The KernelModel of a rotor integrated with these settings (step settings.dt, s)."""
+    dt = settings.dt
     a0 = 4.0 / (dt * dt)
     a1 = 2.0 / dt
     cols, k, c = couplings(rotor.stiffness, rotor.damping)
@@ -145,18 +170,13 @@ def kernel_model(rotor: Rotor, dt: float) -> KernelModel:
         roller_cos=np.concatenate([b.offset_cos for b in rotor.bearings]),
         roller_sin=np.concatenate([b.offset_sin for b in rotor.bearings]),
         picks=pick_arrays(rotor.loads.layout),
+        settings=settings,
     )
 
 
 def kernel_parameters(config: TwinConfig, rotor: Rotor) -> FloatArray:
     """The scalar parameter vector `par` of the kernels (slots.P_*)."""
     par = np.zeros(slots.N_PAR)
-    integ = config.integrator
-    par[slots.P_DT] = integ.dt
-    par[slots.P_TOL] = integ.tolerance
-    par[slots.P_MAXIT] = integ.max_iterations
-    par[slots.P_MAXDISP] = integ.max_displacement
-    par[slots.P_OUTEVERY] = integ.output_every
     par[slots.P_OMEGA] = rotor.omega
     par[slots.P_MBAR] = rotor.mean_torque
     par[slots.P_KGC], par[slots.P_EPSGC] = rotor.kgc, rotor.eps_gc

@@ -40,16 +40,11 @@ from roadheader_twin.core.model.kernel_data import KernelModel, LoadWindow, Reco
 from roadheader_twin.core.model.linsolve import newton_solve, solve_lateral, solve_torsion
 from roadheader_twin.core.model.projection import head_load
 from roadheader_twin.core.model.slots import (
-    P_DT,
     P_FAULTS,
     P_HMAX,
     P_KY,
-    P_MAXDISP,
-    P_MAXIT,
     P_MBAR,
     P_OMEGA,
-    P_OUTEVERY,
-    P_TOL,
     P_ZREF,
 )
 from roadheader_twin.core.model.system import (
@@ -75,9 +70,9 @@ IntArray = npt.NDArray[np.int64]
 TORSION_DOFS = (PHI1, PHI2, PHIH)  # the torsional chain: the inertias the nominal rotation Theta(t) spins up
 
 # The compiled time loop: advance `state` in place from step `step0` by n_steps; returns the number of outputs
-# written. loads.z/y[j - loads.first] hold the factors of load sample j. Every par[P_OUTEVERY] steps the state is
-# written to out[k] (bearing forces from the last Newton evaluation, |dq| < tol away). status = [code, step,
-# dof] is set when a step fails; the state is then left at the last good step.
+# written. loads.z/y[j - loads.first] hold the factors of load sample j. Every model.settings.output_every
+# steps the state is written to out[k] (bearing forces from the last Newton evaluation, |dq| < tol away).
+# status = [code, step, dof] is set when a step fails; the state is then left at the last good step.
 TimeLoop = Callable[[State, KernelModel, FloatArray, LoadWindow, int, int, Record, IntArray], int]
 
 
@@ -123,11 +118,7 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool, scheduled: bool = Fa
         row_width = width if width > 0 else coupling_dof.shape[1]
         # The packed inputs are unpacked once here: a tuple of arrays passed to a helper at every step would cost
         # reference counting (atomic operations) per call.
-        dt = par[P_DT]
-        tol = par[P_TOL]
-        max_iter = int(par[P_MAXIT])
-        max_disp = par[P_MAXDISP]
-        output_every = int(par[P_OUTEVERY])
+        dt, tol, max_iter, max_disp, output_every = model.settings  # s, -, -, m, - (A-N1, A-N7)
         omega = par[P_OMEGA]
         per_load = loads.steps_per_load
         fault_par = par[P_FAULTS:]  # docs/faults.md (zeros and -1: healthy)

@@ -1,6 +1,7 @@
 """Slots of the parameter arrays the compiled kernels read: the one home of the kernel's scalar parameters.
 
-`par` (float64, N_PAR) holds the integrator settings, the drive, the mesh and the pick-load scale;
+`par` (float64, N_PAR) holds the drive, the mesh and the pick-load scale (the integrator settings are the named,
+typed fields of kernel_data.Settings);
 `bearing_par` (float64, (n_bearings, N_BEARING_PAR)) one row per bearing (dofs.BEARINGS gives its DOFs).
 A new parameter is a new slot here and a line in `kernel_data.kernel_parameters` (or `loads.pick_parameters`,
 `faults.fault_parameters`); the vector lengths follow from the last slot. The compiled kernels inline these
@@ -11,11 +12,11 @@ kernel's LoadWindow (kernel_data.py).
 
 from __future__ import annotations
 
-# integrator (A-N1, A-N7), drive (A-T2, A-L1), mesh (A-S2, A-S3)
-P_DT, P_TOL, P_MAXIT, P_MAXDISP, P_OUTEVERY, P_OMEGA, P_MBAR = 0, 1, 2, 3, 4, 5, 6
-P_KGC, P_EPSGC, P_KH, P_EPSH, P_TEETH = 7, 8, 9, 10, 11
+# drive (A-T2, A-L1), mesh (A-S2, A-S3)
+P_OMEGA, P_MBAR = 0, 1
+P_KGC, P_EPSGC, P_KH, P_EPSH, P_TEETH = 2, 3, 4, 5, 6
 # pick loads (A-L2, A-L3, A-G5, A-G6, eq 8)
-P_ZREF, P_KY, P_HMAX, P_ARC0, P_ARCW, P_C1, P_C2, P_C3, P_SCM = 12, 13, 14, 15, 16, 17, 18, 19, 20
+P_ZREF, P_KY, P_HMAX, P_ARC0, P_ARCW, P_C1, P_C2, P_C3, P_SCM = 7, 8, 9, 10, 11, 12, 13, 14, 15
 # faults (docs/faults.md): par[P_FAULTS:] is the fault parameter vector `fault_par` (zeros and -1: off)
 P_FAULTS = P_SCM + 1
 F_WEAR_BEARING, F_WEAR_RATE, F_WEAR_FINAL, F_WEAR_ONSET = 0, 1, 2, 3  # bearing row (or -1), m/s, m, s

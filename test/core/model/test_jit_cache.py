@@ -58,5 +58,5 @@ def test_the_digest_covers_the_layout_files(tmp_path: Path) -> None:
         copy.write_bytes(path.read_bytes())
         copies.append(copy)
     assert jit.layout_digest(copies) == jit.LAYOUT_DIGEST
-    copies[0].write_text(copies[0].read_text().replace("P_DT, P_TOL", "P_TOL, P_DT", 1))
+    copies[0].write_text(copies[0].read_text().replace("P_OMEGA, P_MBAR", "P_MBAR, P_OMEGA", 1))
     assert jit.layout_digest(copies) != jit.LAYOUT_DIGEST

@@ -17,7 +17,7 @@ from roadheader_twin.core.model.linsolve import newton_solve
 from roadheader_twin.core.model.loads import LoadGenerator
 from roadheader_twin.core.model.modes import modal_analysis
 from roadheader_twin.core.model.rotor import build_rotor
-from roadheader_twin.core.model.slots import P_DT, P_OMEGA
+from roadheader_twin.core.model.slots import P_OMEGA
 from roadheader_twin.core.model.system import (
     N_MESH,
     mesh_deltas,
@@ -92,7 +92,7 @@ def residual_and_jacobian(integ: RotorIntegrator, qn: FloatArray, t: float) -> t
     """The kernel's Newton residual and Jacobian at trial state qn for the step ending at t."""
     m, par = integ.model, integ.par
     n = qn.shape[0]
-    dt = float(par[P_DT])
+    dt = m.settings.dt
     vn, an, res = np.empty(n), np.empty(n), np.empty(n)
     newmark_rates(qn, integ.q, integ.v, integ.a, dt, 4.0 / dt**2, 2.0 / dt, vn, an)
     deltas = np.empty(N_MESH)
