@@ -70,6 +70,7 @@ class KernelModel(NamedTuple):
     roller_sin: FloatArray
     picks: PickArrays
     settings: Settings
+    shell: bool  # the shell option (S-H1 to S-H5, the rotor's DofSet): picks the time loop (newmark.kernel_for)
 
 
 class State(NamedTuple):
@@ -171,6 +172,7 @@ def kernel_model(rotor: Rotor, settings: Settings) -> KernelModel:
         roller_sin=np.concatenate([b.offset_sin for b in rotor.bearings]),
         picks=pick_arrays(rotor.loads.layout),
         settings=settings,
+        shell=rotor.dofs.shell,
     )
 
 

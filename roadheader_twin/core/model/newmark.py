@@ -252,11 +252,15 @@ newmark_scheduled_any = time_loop(0, 0, True, scheduled=True)
 
 
 def kernel_for(model: KernelModel, scheduled: bool = False) -> TimeLoop:
-    """The time loop compiled for `model`'s shape: newmark_advance for MODEL.md's rotor (grounded rings);
+    """The time loop for `model`, chosen by its shell flag: newmark_advance for MODEL.md's rotor (grounded rings),
+    newmark_advance_any with the shell (S-H1);
     scheduled: the loop of windows whose operating point varies (S-O5)."""
-    n_dof, width = model.mass.shape[0], model.coupling_dof.shape[1]
-    grounded = bool(np.all(model.bearing_rings < 0))
-    default_shape = (n_dof, width, grounded) == (N_DOF, COUPLING_WIDTH, True)
+    if not model.shell:  # the default loop compiles MODEL.md's shape in: a model of another shape is a defect
+        n_dof, width = model.mass.shape[0], model.coupling_dof.shape[1]
+        grounded = bool(np.all(model.bearing_rings < 0))
+        if (n_dof, width, grounded) != (N_DOF, COUPLING_WIDTH, True):
+            raise ValueError(f"kernel model without the shell has {n_dof} DOFs, {width} couplings per row, "
+                             f"grounded rings {grounded}; the default loop needs {N_DOF}, {COUPLING_WIDTH}, True")
     if scheduled:
-        return newmark_scheduled if default_shape else newmark_scheduled_any
-    return newmark_advance if default_shape else newmark_advance_any
+        return newmark_scheduled_any if model.shell else newmark_scheduled
+    return newmark_advance_any if model.shell else newmark_advance

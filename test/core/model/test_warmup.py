@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from roadheader_twin.core.config import load_config
 from roadheader_twin.core.model import newmark
@@ -34,6 +35,10 @@ def test_each_shape_gets_its_time_loop() -> None:
     shell = RotorIntegrator(load_config("fp6", ["shell.enabled=true"])).model
     assert newmark.kernel_for(default) is newmark.newmark_advance
     assert newmark.kernel_for(shell) is newmark.newmark_advance_any
+    assert newmark.kernel_for(shell, scheduled=True) is newmark.newmark_scheduled_any
+    # the loop follows the model's shell flag; a flag that contradicts the arrays is refused, not compiled
+    with pytest.raises(ValueError, match="11 DOFs"):
+        newmark.kernel_for(shell._replace(shell=False))
 
 
 def test_a_default_run_compiles_only_its_loop_and_the_set_up_warms_both() -> None:
