@@ -40,16 +40,11 @@ from roadheader_twin.core.model.kernel_data import KernelModel, LoadWindow, Reco
 from roadheader_twin.core.model.linsolve import newton_solve, solve_lateral, solve_torsion
 from roadheader_twin.core.model.projection import head_load
 from roadheader_twin.core.model.slots import (
-    P_DT,
     P_FAULTS,
     P_HMAX,
     P_KY,
-    P_MAXDISP,
-    P_MAXIT,
     P_MBAR,
     P_OMEGA,
-    P_OUTEVERY,
-    P_TOL,
     P_ZREF,
 )
 from roadheader_twin.core.model.system import (
@@ -75,9 +70,9 @@ IntArray = npt.NDArray[np.int64]
 TORSION_DOFS = (PHI1, PHI2, PHIH)  # the torsional chain: the inertias the nominal rotation Theta(t) spins up
 
 # The compiled time loop: advance `state` in place from step `step0` by n_steps; returns the number of outputs
-# written. loads.z/y[j - loads.first] hold the factors of load sample j. Every par[P_OUTEVERY] steps the state is
-# written to out[k] (bearing forces from the last Newton evaluation, |dq| < tol away). status = [code, step,
-# dof] is set when a step fails; the state is then left at the last good step.
+# written. loads.z/y[j - loads.first] hold the factors of load sample j. Every model.settings.output_every
+# steps the state is written to out[k] (bearing forces from the last Newton evaluation, |dq| < tol away).
+# status = [code, step, dof] is set when a step fails; the state is then left at the last good step.
 TimeLoop = Callable[[State, KernelModel, FloatArray, LoadWindow, int, int, Record, IntArray], int]
 
 
@@ -123,11 +118,7 @@ def time_loop(n_dof: int, width: int, rings_on_shell: bool, scheduled: bool = Fa
         row_width = width if width > 0 else coupling_dof.shape[1]
         # The packed inputs are unpacked once here: a tuple of arrays passed to a helper at every step would cost
         # reference counting (atomic operations) per call.
-        dt = par[P_DT]
-        tol = par[P_TOL]
-        max_iter = int(par[P_MAXIT])
-        max_disp = par[P_MAXDISP]
-        output_every = int(par[P_OUTEVERY])
+        dt, tol, max_iter, max_disp, output_every = model.settings  # s, -, -, m, - (A-N1, A-N7)
         omega = par[P_OMEGA]
         per_load = loads.steps_per_load
         fault_par = par[P_FAULTS:]  # docs/faults.md (zeros and -1: healthy)
@@ -261,11 +252,15 @@ newmark_scheduled_any = time_loop(0, 0, True, scheduled=True)
 
 
 def kernel_for(model: KernelModel, scheduled: bool = False) -> TimeLoop:
-    """The time loop compiled for `model`'s shape: newmark_advance for MODEL.md's rotor (grounded rings);
+    """The time loop for `model`, chosen by its shell flag: newmark_advance for MODEL.md's rotor (grounded rings),
+    newmark_advance_any with the shell (S-H1);
     scheduled: the loop of windows whose operating point varies (S-O5)."""
-    n_dof, width = model.mass.shape[0], model.coupling_dof.shape[1]
-    grounded = bool(np.all(model.bearing_rings < 0))
-    default_shape = (n_dof, width, grounded) == (N_DOF, COUPLING_WIDTH, True)
+    if not model.shell:  # the default loop compiles MODEL.md's shape in: a model of another shape is a defect
+        n_dof, width = model.mass.shape[0], model.coupling_dof.shape[1]
+        grounded = bool(np.all(model.bearing_rings < 0))
+        if (n_dof, width, grounded) != (N_DOF, COUPLING_WIDTH, True):
+            raise ValueError(f"kernel model without the shell has {n_dof} DOFs, {width} couplings per row, "
+                             f"grounded rings {grounded}; the default loop needs {N_DOF}, {COUPLING_WIDTH}, True")
     if scheduled:
-        return newmark_scheduled if default_shape else newmark_scheduled_any
-    return newmark_advance if default_shape else newmark_advance_any
+        return newmark_scheduled_any if model.shell else newmark_scheduled
+    return newmark_advance_any if model.shell else newmark_advance
