@@ -9,8 +9,9 @@ from pathlib import Path
 from roadheader_twin.ros.registry import NODES
 
 REPO = Path(__file__).resolve().parents[2]
-# a node's name right after a slash that does not follow a namespace: " /rotor_simulator", "`/monitor/reset"
-STALE = re.compile(r"(?<![\w/*.}])/(" + "|".join(n.name for n in NODES) + r")\b")
+# a node's name right after a slash that does not follow a namespace or a placeholder: " /rotor_simulator",
+# "`/monitor/reset" (not "/roadheader/monitor" nor "<logs>/monitor.log")
+STALE = re.compile(r"(?<![\w/*.}>])/(" + "|".join(n.name for n in NODES) + r")\b")
 
 
 def test_no_node_is_named_outside_its_namespace() -> None:
