@@ -35,6 +35,7 @@
     deadband:            0.1                        # fraction of a threshold the value must fall below it to leave a level
     min_duration_s:      0.5                        # s of sim time a new level must hold before it is taken
     latching:            false                      # levels stay until reset_alarms
+    baseline:            ""                         # a baseline YAML (roadheader-twin baseline): its alert/trip levels
     stale_after_s:       2.0                        # wall s without data before the statuses turn STALE
     diagnostic_period_s: 1.0                        # wall s between two DiagnosticArray messages
     reliable_input:      false                      # subscribe reliable (lock-step tests); default best effort (never stalls the twin)

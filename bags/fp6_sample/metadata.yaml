@@ -151,7 +151,7 @@ rosbag2_bagfile_information:
       nanoseconds: 4500000000
     message_count: 1425
   custom_data:
-    roadheader_twin.core.config: "condition: fp6\nrotor:\n  m1: 350.0\n  m2: 469.0\n  mh:\
+    roadheader_twin.config: "condition: fp6\nrotor:\n  m1: 350.0\n  m2: 469.0\n  mh:\
       \ 1307.0\n  I1: 3.19\n  I2: 4.06\n  Ih: 93.53\n  kb: 614000000.0\n  kt: 23900000.0\n\
       \  kgc: 352000000.0\n  kh: 124000000.0\n  xi_spindle: 0.03\n  xi_gc: 0.1\n \
       \ xi_h: 0.03\n  xi_bearing: 0.02\n  spline_teeth: 49\n  spline_module: 0.005\n\

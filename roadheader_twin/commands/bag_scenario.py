@@ -10,21 +10,26 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from roadheader_twin import topics
-from roadheader_twin.core.config import TwinConfig
-from roadheader_twin.core.model.loads import operating_schedule
-from roadheader_twin.core.model.scenario import Scenario, scenario_of_changes, scenario_yaml
-from roadheader_twin.core.model.schedule import ScheduleError
-from roadheader_twin.io.bag.metadata import find_bag_dir
-from roadheader_twin.io.bag.reader import read_bag
-from roadheader_twin.io.wire.operating import event_from_msg
+
+if TYPE_CHECKING:
+    from roadheader_twin.core.config import TwinConfig
+    from roadheader_twin.core.model.scenario import Scenario
 
 
 def scenario_from_bag(bag: Path) -> tuple[TwinConfig, Scenario]:
     """The bag's configuration and the scenario of its accepted operating-point events (refused ones left)."""
+    # the model (numba) and the bag reader (rosbags) only when the command runs: the parser loads neither
     from roadheader_twin.commands.sources import _bag_config  # the one reader of a bag's stored configuration
+    from roadheader_twin.core.model.loads import operating_schedule
+    from roadheader_twin.core.model.scenario import scenario_of_changes
+    from roadheader_twin.core.model.schedule import ScheduleError
     from roadheader_twin.errors import BagError
+    from roadheader_twin.io.bag.metadata import find_bag_dir
+    from roadheader_twin.io.bag.reader import read_bag
+    from roadheader_twin.io.wire.operating import event_from_msg
 
     bag_dir = find_bag_dir(bag)
     config, _ = _bag_config(bag_dir)
@@ -43,6 +48,7 @@ def scenario_from_bag(bag: Path) -> tuple[TwinConfig, Scenario]:
 def cmd_scenario(args: argparse.Namespace) -> int:
     """Write the bag's operating-point changes as a scenario file."""
     from roadheader_twin.commands.common import check_out_file
+    from roadheader_twin.core.model.scenario import scenario_yaml
 
     out = Path(args.out)
     check_out_file(out)

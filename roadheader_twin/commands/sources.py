@@ -12,7 +12,7 @@ and `io.lms.uff.write_uff`:
 * a folder holding bag/ (`roadheader-twin up --record DIR`, or a simulate folder whose npz is gone).
 
 The condition comes from the run's resolved configuration: a simulate folder's config.yaml (and
-summary.json), a bag's custom_data["roadheader_twin.core.config"] (written by simulate and by the recorder's
+summary.json), a bag's custom_data["roadheader_twin.config"] (written by simulate and by the recorder's
 config_file), or a config.yaml next to the bag (DIR/config.yaml, DIR/logs/config.yaml); it becomes an
 analysis.condition.RunCondition (speed, mesh teeth, bearings, modes, warm-up, where it came from), so the
 report labels peaks at the run's own lines. A bag without any configuration is analysed as the default fp6.

@@ -153,7 +153,7 @@ def _pdeathsig() -> None:  # runs in the child between fork and exec
 
 
 def shipped_file(name: str) -> Path | None:
-    """A file of config/ in the source tree or in <prefix>/share/roadheader_twin/core/config/."""
+    """A file of config/ in the source tree or in <prefix>/share/roadheader_twin/config/."""
     for directory in (Path(__file__).resolve().parents[2] / "config", Path(sys.prefix) / "share" / PACKAGE / "config"):
         if (directory / name).is_file():
             return directory / name

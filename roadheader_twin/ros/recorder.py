@@ -3,7 +3,7 @@
 Parameters: out_dir (bag directory to create, required), topics (string array; with regex empty: every
 twin topic), regex (optional), split_size_mb (MB = 10^6 bytes, 0 = off), split_duration_s (s of log time,
 0 = off), discovery_period_s (graph poll, s), flush_period_s (pending chunk to disk, s), config_file (a
-resolved twin config YAML stored as custom_data[roadheader_twin.core.config]), log_time ("stamp" | "receive"),
+resolved twin config YAML stored as custom_data[roadheader_twin.config]), log_time ("stamp" | "receive"),
 drain_timeout_s (s to keep recording after SIGINT while the producers finish, 4).
 
 Namespace. The node runs in topics.NAMESPACE (/roadheader) unless remapped; it records the twin topics of its

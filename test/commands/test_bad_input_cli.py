@@ -90,9 +90,9 @@ CASES: list[tuple[str, str, str]] = [
     ("calibrate --reference {loop} --out {tmp}/c", "a loop of symbolic links", ""),
     ("calibrate --reference {tmp} --out {tmp}/c", "not a regular file", ""),
     # dashboard and up: what is refused before ROS starts
-    ("dashboard --namespace 'a b'", "argument --namespace: 'a b' is not a ROS 2 namespace", ""),
-    ("dashboard --namespace ''", "argument --namespace: '' is not a ROS 2 namespace", ""),
-    ("dashboard --namespace /~x", "is not a ROS 2 namespace", ""),
+    ("dashboard --namespace 'a b'", "argument --namespace: expected /NAME[/NAME...]", ""),
+    ("dashboard --namespace ''", "argument --namespace: expected /NAME[/NAME...]", ""),
+    ("dashboard --namespace /~x", "argument --namespace: expected /NAME[/NAME...]", ""),
     ("dashboard --topics 'a b'", "argument --topics: 'a b' is not a ROS 2 topic name", ""),
     ("dashboard --backlog 1000000000000", "argument --backlog: must lie in [1, 10000]", ""),
     ("dashboard --port 0 --http-port 0 --host 300.1.1.1", "--host 300.1.1.1: not an address of this machine", ""),

@@ -181,8 +181,8 @@ def test_a_bag_with_a_damaged_stored_configuration_names_the_bag(sim_dir: Path, 
     shutil.copytree(sim_dir / "bag", bag)
     meta = bag / "metadata.yaml"
     text = meta.read_text()
-    start = text.index("roadheader_twin.core.config:")
-    meta.write_text(text[:start] + "roadheader_twin.core.config: 'a: &a [*a'\n" + _after_custom_data(text, start))
+    start = text.index("roadheader_twin.config:")
+    meta.write_text(text[:start] + "roadheader_twin.config: 'a: &a [*a'\n" + _after_custom_data(text, start))
     with pytest.raises(BagError, match=r"stored configuration: .*custom_data roadheader_twin\.config"):
         load_twin_channels(bag)
 

@@ -57,8 +57,8 @@ def test_ament_index_and_package_xml(prefix: Path) -> None:
     """The ament resource index marker, package.xml, params file and launch file are in share/."""
     assert (prefix / "share/ament_index/resource_index/packages/roadheader_twin").is_file()
     assert "<name>roadheader_twin</name>" in (prefix / "share/roadheader_twin/package.xml").read_text()
-    assert (prefix / "share/roadheader_twin/core/config/twin_params.yaml").is_file()
-    assert (prefix / "share/roadheader_twin/core/config/fastdds_twin.xml").is_file()
+    assert (prefix / "share/roadheader_twin/config/twin_params.yaml").is_file()
+    assert (prefix / "share/roadheader_twin/config/fastdds_twin.xml").is_file()
     assert (prefix / "share/roadheader_twin/launch/twin.launch.py").is_file()
 
 

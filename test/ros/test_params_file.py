@@ -56,10 +56,25 @@ def test_the_registry_names_every_node_own_parameters() -> None:
     exactly each node's own parameters: the stages' OWN_PARAMS, the monitor's, the recorder's and player's."""
     from dataclasses import fields
 
-    from roadheader_twin.ros import player, recorder
+    from roadheader_twin.ros import (
+        load_estimator,
+        machine_follower,
+        machine_player,
+        machine_telemetry,
+        player,
+        recorder,
+        residual_monitor,
+    )
+    from roadheader_twin.telemetry.follower import FollowerSettings
 
     declared = {name: tuple(spec.name for spec in cls.OWN_PARAMS) for name, cls in STAGE_CLASSES.items()}
     declared["monitor"] = tuple(monitor.MONITOR_PARAMS)
     declared["recorder"] = tuple(f.name for f in fields(recorder.RecorderOptions))
     declared["player"] = tuple(f.name for f in fields(player.PlayOptions))
+    declared["machine_telemetry"] = tuple(machine_telemetry.PARAMS)
+    declared["machine_follower"] = (*(f.name for f in fields(FollowerSettings)), *machine_follower.OWN)
+    declared["machine_emulator"] = ()  # the common twin parameters only
+    declared["machine_player"] = tuple(machine_player.PARAMS)
+    declared["residual_monitor"] = tuple(residual_monitor.PARAMS)
+    declared["load_estimator"] = tuple(load_estimator.ESTIMATOR_PARAMS)
     assert {node.name: node.parameters for node in NODES} == declared

@@ -22,7 +22,6 @@ from typing import Any
 from roadheader_twin.core.config import TwinConfig
 from roadheader_twin.core.config.schema import SCENARIO_SECTION
 from roadheader_twin.core.config.yaml_text import MAX_YAML_BYTES, yaml_load
-from roadheader_twin.core.model.loads import operating_schedule
 from roadheader_twin.core.model.operating import OperatingPoint
 from roadheader_twin.core.model.schedule import (
     Change,
@@ -167,6 +166,8 @@ def apply_scenario(schedule: OperatingSchedule, scenario: Sequence[ScenarioStep]
 
 def check_scenario(config: TwinConfig, scenario: Sequence[ScenarioStep], source: str) -> None:
     """Refuse a scenario the model cannot run, before any work (ConfigError, one line)."""
+    from roadheader_twin.core.model.loads import operating_schedule  # numba: only when a scenario is checked
+
     apply_scenario(operating_schedule(config), scenario, source)
 
 

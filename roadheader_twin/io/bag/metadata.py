@@ -25,7 +25,7 @@ METADATA_FILE = "metadata.yaml"
 VERSION = 9
 ROS_DISTRO = "kilted"
 # custom_data key holding the resolved twin configuration (YAML text of TwinConfig.to_dict()) of the run
-CONFIG_KEY = "roadheader_twin.core.config"
+CONFIG_KEY = "roadheader_twin.config"  # a data key of every bag written so far (kept through the core/ move)
 REPAIR_HINT = "`roadheader-twin bag repair DIR`"
 
 
