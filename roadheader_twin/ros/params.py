@@ -197,7 +197,8 @@ def parameter_overrides(node: Node) -> dict[str, Any]:
 def declare_value(node: Node, name: str, default: Any, description: str = "", read_only: bool = True) -> Any:
     """Declare a dynamically typed parameter (read-only unless told) and return its value.
 
-    A list default is declared as a *string array*: rclpy would type an empty Python list as a byte array,
+    A list default is declared as the typed array of its items (`_typed_array`), an empty one as a *string
+    array*: rclpy would type an empty Python list as a byte array,
     and a params file's `[]` arrives unset, which `ros2 param dump` writes as `null`, a value no params file
     can give back. So an unset or absent string array becomes a typed empty one (dumped as `[]`)."""
     descriptor = ParameterDescriptor(description=description, dynamic_typing=True, read_only=read_only)
@@ -207,10 +208,23 @@ def declare_value(node: Node, name: str, default: Any, description: str = "", re
             # rclpy declares no typed default from a ParameterValue: declare, set typed, then make read-only
             writable = ParameterDescriptor(description=description, dynamic_typing=True)
             node.declare_parameter(name, None, writable, ignore_override=True)
-            node.set_parameters([Parameter(name, Parameter.Type.STRING_ARRAY, [str(v) for v in default])])
+            node.set_parameters([Parameter(name, *_typed_array(default))])
             node.set_descriptor(name, descriptor)
             return list(node.get_parameter(name).value)
     return node.declare_parameter(name, default, descriptor).value
+
+
+def _typed_array(values: list[Any] | tuple[Any, ...]) -> tuple[Parameter.Type, list[Any]]:
+    """A list default as the ROS array it is: whole numbers an integer array (lost_picks.picks = [9, 10]),
+    numbers a double array, booleans a boolean array; empty or mixed, a string array."""
+    items = list(values)
+    if items and all(isinstance(v, bool) for v in items):
+        return Parameter.Type.BOOL_ARRAY, items
+    if items and all(isinstance(v, int) and not isinstance(v, bool) for v in items):
+        return Parameter.Type.INTEGER_ARRAY, items
+    if items and all(isinstance(v, int | float) and not isinstance(v, bool) for v in items):
+        return Parameter.Type.DOUBLE_ARRAY, [float(v) for v in items]
+    return Parameter.Type.STRING_ARRAY, [str(v) for v in items]
 
 
 _SCALAR_TYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
