@@ -25,10 +25,29 @@ from roadheader_twin.checks import (
 )
 
 __all__ = [  # the checks live in roadheader_twin.checks; the commands take them from here with the argparse types
-    "DOMAIN_ID_MAX", "MIN_ANALYSED_SAMPLES", "SEED_MAX", "add_config_options", "bounded_int", "check_input_file",
-    "check_out_dir", "check_out_file", "check_run_size", "condition_name", "domain_id", "in_path", "nonempty",
-    "out_path", "positive_float", "positive_int", "prepare_out_dir", "probe", "regex", "ros_name",
-    "scheduler_address", "seed", "tcp_port",
+    "DOMAIN_ID_MAX",
+    "MIN_ANALYSED_SAMPLES",
+    "SEED_MAX",
+    "add_config_options",
+    "bounded_int",
+    "check_input_file",
+    "check_out_dir",
+    "check_out_file",
+    "check_run_size",
+    "condition_name",
+    "domain_id",
+    "in_path",
+    "nonempty",
+    "out_path",
+    "positive_float",
+    "positive_int",
+    "prepare_out_dir",
+    "probe",
+    "regex",
+    "scheduler_address",
+    "seed",
+    "tcp_port",
+    "topic_name",
 ]
 
 if TYPE_CHECKING:
@@ -189,19 +208,17 @@ def scheduler_address(text: str) -> str:
 ROS_TOKEN = r"[A-Za-z_][A-Za-z0-9_]*"
 
 
-def ros_name(absolute: bool) -> Callable[[str], str]:
-    """argparse type of a ROS 2 namespace (`absolute`: /a/b, or / alone) or a topic name (a/b or /a/b): tokens of
-    letters, digits and _, not starting with a digit, joined by single slashes."""
-    pattern = re.compile(rf"/|(/{ROS_TOKEN})+" if absolute else rf"/?{ROS_TOKEN}(/{ROS_TOKEN})*")
-    example = "/roadheader" if absolute else "acceleration or /diagnostics"
+ROS_TOPIC = re.compile(rf"/?{ROS_TOKEN}(/{ROS_TOKEN})*")
 
-    def parse(text: str) -> str:
-        if not pattern.fullmatch(text):
-            raise argparse.ArgumentTypeError(f"{text!r} is not a ROS 2 {'namespace' if absolute else 'topic name'} "
-                                             f"(e.g. {example}: letters, digits, _ and /)")
-        return text
 
-    return parse
+def topic_name(text: str) -> str:
+    """argparse type of a ROS 2 topic name (a/b or /a/b): tokens of letters, digits and _, not starting with a
+    digit, joined by single slashes (a namespace is checked by topics.check_namespace: ros_namespace)."""
+    if not ROS_TOPIC.fullmatch(text):
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a ROS 2 topic name (e.g. acceleration or /diagnostics: letters, digits, _ and /)"
+        )
+    return text
 
 
 DOMAIN_ID_MAX = 232  # the largest ROS_DOMAIN_ID the DDS port mapping allows

@@ -9,7 +9,7 @@ import socket
 import sys
 from pathlib import Path
 
-from roadheader_twin.commands.common import bounded_int, ros_name, ros_namespace, tcp_port
+from roadheader_twin.commands.common import bounded_int, ros_namespace, tcp_port, topic_name
 from roadheader_twin.errors import TwinError
 from roadheader_twin.topics import NAMESPACE
 
@@ -108,7 +108,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--namespace", type=ros_namespace, default=NAMESPACE,
                    help=f"the twin's namespace (default {NAMESPACE})")
     p.add_argument(
-        "--topics", nargs="+", metavar="TOPIC", type=ros_name(absolute=False),
+        "--topics", nargs="+", metavar="TOPIC", type=topic_name,
         help="forward only these topics (relative names in the namespace), e.g. acceleration condition /diagnostics",
     )
     p.add_argument("--rotor-state", action="store_true", help="also forward RotorState (~2.8 MB/s)")
