@@ -16,7 +16,8 @@ pytestmark = [pytest.mark.dds, pytest.mark.skipif(chromium_path() is None, reaso
 
 STATE = "JSON.stringify(window.__twin ? {counts: __twin.counts, plots: __twin.plots, errors: __twin.errors, " \
         "lost: __twin.lostSamples, latency: __twin.latency.length, clock: __twin.clock.length, " \
-        "uplot: typeof uPlot, badges: document.querySelectorAll('#zones .badge').length, scales: __twin.scales} : null)"
+        "uplot: typeof uPlot, badges: document.querySelectorAll('#zones .badge').length, scales: __twin.scales, " \
+        "restarts: __twin.restarts} : null)"
 
 
 def ready(state: dict[str, Any] | None) -> bool:
@@ -29,6 +30,7 @@ def ready(state: dict[str, Any] | None) -> bool:
         and plots["acc"] > 500 and plots["rms"] > 5  # what the test asserts: wait until it can hold (60 s)
         and all(counts.get(topic, 0) > 0 for topic in topics)
         and state["badges"] >= 6
+        and state["restarts"] >= 1  # the looping player went back to the bag's start at least once
     )
 
 
@@ -65,7 +67,9 @@ def test_page_shows_live_data(live_dashboard: LiveDashboard, tmp_path: Path) -> 
     assert plots["acc"] > 500 and plots["spec"] == 2001 and plots["rms"] > 5 and plots["waterfall"] >= 1, plots
     assert state["clock"] > 10 and state["badges"] >= 6
     assert shot.stat().st_size > 20_000  # a picture with content, not a blank page
+    assert state["restarts"] >= 1, "the replay never looped while the page watched"
     for plot in ("acc", "rms", "vel"):
+        assert state["scales"][plot]["sorted"], (plot, "time goes back on the x axis after the replay looped")
         check_axes_per_unit(state["scales"][plot], plot, sized=plot == "acc")
 
 

@@ -10,7 +10,7 @@
     status: ns + "/dashboard/status", order: ns + "/order_spectrum", op: ns + "/operating_point/applied",
     resid: ns + "/residual", macc: mns + "/acceleration", mcond: mns + "/condition" };
   const twin = window.__twin = { counts: {}, latency: [], clock: [], lostSamples: 0, plots: {}, scales: {},
-    errors: [], connected: false };
+    errors: [], connected: false, restarts: 0 };
   const ACC_SECONDS = 2, TREND_SECONDS = 120, WATERFALL_ROWS = 60;
   const $ = (id) => document.getElementById(id);
   const nowMs = () => performance.timeOrigin + performance.now();
@@ -41,6 +41,7 @@
   function noteScales(plot, title) {
     const note = twin.scales[title];
     note.data = {};
+    note.sorted = plot.data[0].every((t, i, a) => i === 0 || a[i - 1] <= t);  // uPlot's x must not go back
     plot.series.forEach((s, i) => {
       if (i === 0) return;
       const finite = plot.data[i].filter((v) => v != null && isFinite(v));
@@ -80,6 +81,9 @@
     if (expectedIndex !== null && m.first_sample_index > expectedIndex) twin.lostSamples += m.first_sample_index - expectedIndex;
     expectedIndex = m.first_sample_index + n;
     const t0 = stampNs(m.header) * 1e-9, dt = 1 / m.sample_rate;
+    if (acc.t.length && t0 < acc.t[acc.t.length - 1]) {  // a replay looped or a new run began: time went back,
+      acc.t.length = 0; acc.y.forEach((a) => { a.length = 0; }); twin.restarts += 1;  // uPlot needs sorted x
+    }
     twin.latency.push({ lastSampleNs: (t0 + (n - 1) * dt) * 1e9, arrivalMs: arrival });
     if (twin.latency.length > 20000) twin.latency.splice(0, 10000);
     for (let k = 0; k < n; k += 2) acc.t.push(t0 + k * dt);  // every 2nd sample: 1024 points/s on screen
