@@ -94,10 +94,21 @@ class Controller:
             self.server = None
 
     def close(self) -> None:
-        """Stop the server and its thread."""
+        """Stop the server and its thread; the sessions of clients whose link was cut are cancelled, not left
+        pending (asyncio's "Task was destroyed but it is pending" at exit)."""
         self.stop()
+        self._run(_cancel_other_tasks())
         self.loop.call_soon_threadsafe(self.loop.stop)
         self.thread.join(10)
+        if not self.thread.is_alive():
+            self.loop.close()
+
+
+async def _cancel_other_tasks() -> None:
+    tasks = [task for task in asyncio.all_tasks() if task is not asyncio.current_task()]
+    for task in tasks:
+        task.cancel()
+    await asyncio.gather(*tasks, return_exceptions=True)
 
 
 class LossyLink:
