@@ -97,6 +97,9 @@ sensor:
   sensitivity: 0.0102    # V/(m/s^2), nominal (100 mV/g), recorded in the channel table only
   imu_rate: 50.0         # Hz, rate of the sensor_msgs/Imu dashboard mirrors; at most sample_rate
   seed_offset: 1000      # -, the sensor noise generator is seeded with seed + seed_offset
+  mount_hz: 0.0          # Hz, mounted resonance of a stud-mounted accelerometer (base-excited SDOF on the sensed
+                         # acceleration); 0 = an ideal sensor (every default result bit-identical) [S-HF3]
+  mount_zeta: 0.02       # -, damping ratio of the mounted resonance (Q = 25) [S-HF3]
 
 faults:                  # injectable faults (docs/faults.md, tags F-*); all off by default
   bearing_wear:          # clearance of one bearing growing from onset [F-W1..F-W4]
@@ -133,6 +136,14 @@ shell:                   # the cantilever shell under the bearings' outer rings 
   xi_s: 0.05             # -, boom damping ratio: welded steel with bolted joints and hydraulic cylinders [S-H3]
   length: 3.0            # m, arm length from the slewing pivot to the spline end (cantilever shape, S-H4)
 
+hf_path:                 # the high-frequency path: a housing per bearing (docs/model.md S-HF1..S-HF4); off
+  enabled: false         # false: the outer rings on the structure itself (every default result bit-identical) [S-HF1]
+  m_b1: 80.0             # kg, modal mass of b1's housing (the gear-case wall around the ring) [S-HF1]
+  f_b1: 2400.0           # Hz, b1's housing resonance on its support, sqrt(k/m)/2pi: a few kHz [S-HF1]
+  m_b2: 110.0            # kg, modal mass of b2's housing [S-HF1]
+  f_b2: 3000.0           # Hz, b2's housing resonance; 25 us keeps its Newmark period error at 1.9 % [S-HF1]
+  zeta: 0.03             # -, housing damping ratio (0.02-0.05 for bolted steel housings) [S-HF2]
+
 # Virtual accelerometer channels <point>.<axis> (docs/model.md S-P1..S-P3): DOF weights (any DOF of
 # model/dofs.py: x1 y1 phi1 x2 y2 phi2 xh yh phih, and xs ys with the shell) or a body point
 # {body: shell, offset: m back from the spline end}. A channel whose DOFs the model lacks (the shell's, with
@@ -149,3 +160,7 @@ sensor_points:
   shell.ax: {xs: 1.0}      # the shell at the spline end: where the paper's "cutting head" sensor sat [S-H4]
   shell.ay: {ys: 1.0}
   cutting_arm.ay: {body: shell, offset: 1.2}  # Table 2 "cutting arm y", 1.2 m back on the arm [S-H4]
+  housing1.ax: {hx1: 1.0}  # the shell over b1 / b2 on its housing (only with hf_path.enabled) [S-HF4]
+  housing1.ay: {hy1: 1.0}
+  housing2.ax: {hx2: 1.0}
+  housing2.ay: {hy2: 1.0}

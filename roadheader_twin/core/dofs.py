@@ -12,9 +12,13 @@ after editing this file delete roadheader_twin/core/model/__pycache__/*.nb[ic].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
+
+if TYPE_CHECKING:  # the configuration imports this module; dofs_of only reads two of its flags
+    from roadheader_twin.core.config import TwinConfig
 
 IntArray = npt.NDArray[np.int64]
 
@@ -28,8 +32,12 @@ DOF_UNITS = ("m", "m", "rad", "m", "m", "rad", "m", "m", "rad")
 XS, YS = 9, 10
 SHELL_DOF_NAMES = ("xs", "ys")
 SHELL_DOF_UNITS = ("m", "m")
-ALL_DOF_NAMES = DOF_NAMES + SHELL_DOF_NAMES  # every DOF name a sensor point may use (channels.py)
-ALL_DOF_UNITS = DOF_UNITS + SHELL_DOF_UNITS
+# The high-frequency path (hf_path.enabled, S-HF1): x, y DOFs of each bearing's housing, appended after whatever
+# DOFs the structure gives (with_housings): the outer ring of bearing j is its housing, on the structure's DOF.
+HOUSING_DOF_NAMES = ("hx1", "hy1", "hx2", "hy2")
+HOUSING_DOF_UNITS = ("m", "m", "m", "m")
+ALL_DOF_NAMES = DOF_NAMES + SHELL_DOF_NAMES + HOUSING_DOF_NAMES  # every DOF name a sensor point may use
+ALL_DOF_UNITS = DOF_UNITS + SHELL_DOF_UNITS + HOUSING_DOF_UNITS
 
 LATERAL: IntArray = np.array([X1, Y1, X2, Y2, XH, YH])  # the DOFs max_displacement bounds; static solve order
 
@@ -84,8 +92,14 @@ class DofSet:
 
     @property
     def shell(self) -> bool:
-        """True when the bearings sit on the shell DOFs."""
+        """True when the bearings' outer rings are DOFs (the shell, S-H2, or the housings, S-HF1): the model
+        then runs the generic time loop."""
         return bool((self.bearing_rings >= 0).any())
+
+    @property
+    def housings(self) -> bool:
+        """True when the DOFs end with the bearing housings of the high-frequency path (S-HF1)."""
+        return self.names[-len(HOUSING_DOF_NAMES):] == HOUSING_DOF_NAMES
 
     def lateral_position(self, dof: int) -> int:
         """Index of a lateral DOF within `lateral`; -1 for ground (a fixed outer ring)."""
@@ -109,8 +123,8 @@ ROTOR_DOFS = DofSet(
     np.full(LATERAL.shape, -1, dtype=np.int64),
 )
 SHELL_DOFS = DofSet(
-    ALL_DOF_NAMES,
-    ALL_DOF_UNITS,
+    DOF_NAMES + SHELL_DOF_NAMES,
+    DOF_UNITS + SHELL_DOF_UNITS,
     np.concatenate([LATERAL, [XS, YS]]).astype(np.int64),
     np.array([[XS, YS]] * N_BEARINGS, dtype=np.int64),  # both outer rings on the one lumped shell (S-H2)
     # S-H5: the rotor's deflections are bounded relative to the shell they ride on; the boom's is not bounded
@@ -122,3 +136,29 @@ SHELL_DOFS = DofSet(
 def dof_set(shell: bool) -> DofSet:
     """The DOFs of the model with or without the cantilever shell (shell.enabled)."""
     return SHELL_DOFS if shell else ROTOR_DOFS
+
+
+def with_housings(structure: DofSet) -> DofSet:
+    """`structure` with a housing per bearing (S-HF1): DOFs hx_j, hy_j appended, each bearing's outer ring moved
+    onto its housing, the housing on the DOF the ring sat on before (ground, the shell, or any structure).
+
+    Composable: it reads only `structure`'s DOFs and rings, so it stacks on any DofSet the structure gives."""
+    if structure.housings:
+        raise ValueError("the DOF set has its housings already")
+    first = structure.n
+    rings = np.arange(first, first + 2 * N_BEARINGS, dtype=np.int64).reshape(N_BEARINGS, 2)
+    return DofSet(
+        structure.names + HOUSING_DOF_NAMES,
+        structure.units + HOUSING_DOF_UNITS,
+        np.concatenate([structure.lateral, rings.ravel()]).astype(np.int64),
+        rings,
+        structure.bounded,  # the rotor's deflection keeps its bound relative to the structure (S-H5)
+        structure.bounded_ref,
+    )
+
+
+def dofs_of(config: TwinConfig) -> DofSet:
+    """The DOF set of a configuration: the rotor, on the shell if shell.enabled (S-H1), with the housings if
+    hf_path.enabled (S-HF1). The one place a configuration's DOFs are chosen."""
+    dofs = dof_set(bool(config.shell.enabled))
+    return with_housings(dofs) if config.hf_path.enabled else dofs

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.core.dofs import SHELL_DOF_NAMES, dof_set
+from roadheader_twin.core.dofs import SHELL_DOF_NAMES, dofs_of
 from roadheader_twin.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -73,7 +73,7 @@ def sensor_channels(config: TwinConfig) -> tuple[SensorChannel, ...]:
     A point that weighs a DOF the model lacks (x_s, y_s with shell.enabled false) is left out; its unit is
     the acceleration of its DOFs' unit (m -> m/s^2, rad -> rad/s^2), its direction from the axis unless given.
     """
-    dofs = dof_set(config.shell.enabled)
+    dofs = dofs_of(config)
     out = []
     for point in config.sensor_points:
         terms = point_terms(point, config)

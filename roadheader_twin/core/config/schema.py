@@ -161,6 +161,8 @@ class SensorConfig:
     sensitivity: float = spec("V/(m/s^2)", 0, 100, lo_open=True)
     imu_rate: float = spec("Hz", 0, 1e4, lo_open=True)
     seed_offset: int = spec("-", 0, 2**31)
+    mount_hz: float = spec("Hz", 0, 1e6, tag="S-HF3")  # 0: an ideal sensor (no mount resonance)
+    mount_zeta: float = spec("-", 0, 1, lo_open=True, tag="S-HF3")
 
 
 @dataclass(frozen=True)
@@ -176,6 +178,21 @@ class ShellConfig:
     k_s: float = spec("N/m", 1e5, 1e10, tag="S-H1")
     xi_s: float = spec("-", 0, 1, tag="S-H3")
     length: float = spec("m", 0, 20, lo_open=True, tag="S-H4")
+
+
+@dataclass(frozen=True)
+class HfPathConfig:
+    """The high-frequency path (docs/model.md S-HF1 to S-HF4); off by default.
+
+    Each bearing's outer ring sits in a housing: x, y DOFs of modal mass m_bj on the structure under it (ground
+    or the shell) with the stiffness that puts the housing alone at f_bj, damping ratio zeta (model/housing.py)."""
+
+    enabled: bool = spec(choices=("true", "false"), tag="S-HF1")
+    m_b1: float = spec("kg", 1, 1e4, tag="S-HF1")
+    f_b1: float = spec("Hz", 100, 5e4, tag="S-HF1")
+    m_b2: float = spec("kg", 1, 1e4, tag="S-HF1")
+    f_b2: float = spec("Hz", 100, 5e4, tag="S-HF1")
+    zeta: float = spec("-", 0, 0.5, tag="S-HF2")
 
 
 @dataclass(frozen=True)
@@ -288,6 +305,7 @@ class TwinConfig:
     sensor: SensorConfig = spec()
     faults: FaultsConfig = spec()
     shell: ShellConfig = spec(tag="S-H1")
+    hf_path: HfPathConfig = spec(tag="S-HF1")
     sensor_points: tuple[SensorPointConfig, ...] = spec(tag="S-P1")
 
     def to_dict(self) -> dict[str, Any]:

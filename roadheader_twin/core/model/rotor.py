@@ -11,6 +11,9 @@ input torque (E-M10); no gravity and no axial DOF, R_c is computed but unused (A
 With shell.enabled (S-H1 to S-H5) q gains x_s, y_s of the lumped cantilever shell: mass m_s, stiffness k_s
 and damper c_s to ground (the boom), the bearings' outer rings on it (deflection spindle minus shell, S-H2),
 the bearing dampers c1, c2 between spindle and shell.
+
+With hf_path.enabled (S-HF1, S-HF2) q gains a housing per bearing on that structure (model/housing.py): the
+outer ring is the housing, the bearing dampers act between journal and housing.
 """
 
 from __future__ import annotations
@@ -39,10 +42,12 @@ from roadheader_twin.core.dofs import (
     YS,
     DofSet,
     dof_set,
+    with_housings,
 )
 from roadheader_twin.core.model.bearing import Bearing, make_bearing
 from roadheader_twin.core.model.coupling import add_coupling
 from roadheader_twin.core.model.equilibrium import EquilibriumError, cage_averaged
+from roadheader_twin.core.model.housing import housing_damping, housing_mass_stiffness, housings
 from roadheader_twin.core.model.loads import LoadModel, head_loads, load_model
 from roadheader_twin.core.model.slots import N_PAR
 from roadheader_twin.core.model.system import external_force
@@ -216,16 +221,20 @@ def build_rotor(config: TwinConfig) -> Rotor:
     """Assemble M, C, K and the bearings; c1, c2 from the cage-averaged tangent at the mean load (A-D1)."""
     r = config.rotor
     model = load_model(config)
-    dofs = dof_set(config.shell.enabled)
+    dofs = structure = dof_set(config.shell.enabled)
     mass = np.array([r.m1, r.m1, r.I1, r.m2, r.m2, r.I2, r.mh, r.mh, r.Ih])  # E-M3, E-M6: m1 x1'', I2 phi2''
 
     stiffness = stiffness_matrix(r.kb, r.kt, r.kgc, r.kh)
     shell = config.shell
     c_s = 0.0
-    if dofs.shell:  # S-H1: the boom's stiffness k_s to ground; S-H3: c_s over the mass the boom mode moves
+    if structure.shell:  # S-H1: the boom's stiffness k_s to ground; S-H3: c_s over the mass the boom mode moves
         mass = np.concatenate([mass, [shell.m_s, shell.m_s]])
         stiffness = on_shell(stiffness, shell.k_s, (0.0, 0.0))
         c_s = 2.0 * shell.xi_s * math.sqrt(shell.k_s * (shell.m_s + r.m1 + r.m2 + r.mh))
+    parts = housings(config.hf_path) if config.hf_path.enabled else ()
+    if parts:  # S-HF1: a housing under each outer ring, on whatever structure the ring sat on
+        dofs = with_housings(structure)
+        mass, stiffness = housing_mass_stiffness(mass, stiffness, structure, dofs, parts)
     scale = config.bearings.kc_scale
     bearings = (make_bearing(config.bearings.b1, scale), make_bearing(config.bearings.b2, scale))
     pairs = dofs.bearings_lateral()
@@ -239,10 +248,12 @@ def build_rotor(config: TwinConfig) -> Rotor:
     c2 = 2.0 * r.xi_bearing * math.sqrt(k2 * r.m2)
     conn = connection_damping(config)
     c_m = model.mean_torque / (config.drive.slip * model.kin.omega)  # A-T2
-    if dofs.shell:  # S-H2: the bearing dampers act between spindle and shell
+    if structure.shell:  # S-H2: the bearing dampers act between spindle and shell
         damping = on_shell(damping_matrix(0.0, 0.0, conn, c_m), c_s, (c1, c2))
     else:
         damping = damping_matrix(c1, c2, conn, c_m)
+    if parts:  # S-HF2: ... and between spindle and housing with the housings
+        damping = housing_damping(damping, structure, dofs, parts, (c1, c2))
     check_system(config, mass, stiffness, damping)
     rotor = Rotor(
         mass=mass,
