@@ -7,6 +7,11 @@ the acquisition instants k / sample_rate, then white noise of the configured den
 configured sensor points (channels.sensor_channels): by default the rotating DOFs of eq 22 (cutting head, front
 and rear spindle mass); the paper's sensors sat on the non-rotating cantilever shell (MODEL.md section 3), which
 the shell option (shell.enabled, S-H1) adds as the channels shell.ax, shell.ay and cutting_arm.ay.
+With sensor.mount_hz > 0 (S-HF3) each channel first passes the accelerometer's mounted resonance: the
+base-excited SDOF H(s) = w_n^2 / (s^2 + 2 zeta w_n s + w_n^2) of a stud-mounted sensor, discretised exactly for
+the piecewise-linear record the chain interpolates (first-order hold), so it holds for a resonance above the
+record's Nyquist frequency too. The rates of a SCADAS (25.6, 51.2, 102.4 kHz) need a rotor record at least that
+fast (integrator.dt, output_every; docs/model.md S-HF4).
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import butter, sosfilt, sosfilt_zi
+from scipy.signal import butter, cont2discrete, lfilter, lfilter_zi, sosfilt, sosfilt_zi
 
 from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.core.channels import SensorChannel
@@ -65,6 +70,16 @@ def check_sample_rate(config: SensorConfig, input_period: float) -> None:
         )
 
 
+def mount_filter(mount_hz: float, zeta: float, input_period: float) -> tuple[FloatArray, FloatArray]:
+    """(b, a) of the mounted resonance H(s) = w_n^2 / (s^2 + 2 zeta w_n s + w_n^2), w_n = 2 pi mount_hz, for
+    inputs every input_period s, first-order hold: exact for a piecewise-linear input (S-HF3); H(0) = 1."""
+    wn = 2.0 * math.pi * mount_hz
+    num, den, _ = cont2discrete(([wn * wn], [1.0, 2.0 * zeta * wn, wn * wn]), input_period, method="foh")
+    b = np.asarray(num, dtype=np.float64).ravel()
+    a = np.asarray(den, dtype=np.float64).ravel()
+    return b / a[0], a / a[0]
+
+
 class VirtualAccelerometer:
     """Turns StateBlocks into SensorBlocks of `block_size` samples at `sample_rate`."""
 
@@ -84,6 +99,8 @@ class VirtualAccelerometer:
         self.step_ratio = (1.0 / input_period) / config.sample_rate  # input samples per sensor sample
         cutoff = config.cutoff_ratio * config.sample_rate
         self.sos = butter(8, cutoff, btype="low", fs=1.0 / input_period, output="sos")
+        self.mount = mount_filter(config.mount_hz, config.mount_zeta, input_period) if config.mount_hz > 0 else None
+        self._mount_zi: FloatArray | None = None
         self.sensors = channels
         self.channels = tuple(
             SensorChannelInfo(
@@ -113,6 +130,11 @@ class VirtualAccelerometer:
         if states.first_index != self._next_input:
             raise ValueError(f"state block starts at {states.first_index}, expected {self._next_input}")
         x = np.array([c.values(states.qdd) for c in self.sensors])
+        if self.mount is not None:  # S-HF3: the mounted resonance acts on the acceleration before the electronics
+            b, a = self.mount
+            if self._mount_zi is None:  # settled on the first sample (H(0) = 1), as the anti-alias filter
+                self._mount_zi = lfilter_zi(b, a)[None, :] * x[:, :1]
+            x, self._mount_zi = lfilter(b, a, x, axis=-1, zi=self._mount_zi)
         if self._zi is None:
             self._zi = sosfilt_zi(self.sos)[:, None, :] * x[None, :, 0, None]
         y, self._zi = sosfilt(self.sos, x, axis=-1, zi=self._zi)
@@ -141,7 +163,7 @@ class VirtualAccelerometer:
         """Start at input sample `first_input` instead of 0 (before the first feed): an accelerometer joining a
         run in progress. The filter starts settled on the first sample it gets, as at index 0; acquisition
         samples start at the first instant at or after that input (the noise is not that of a full run)."""
-        if self._next_input != 0 or self._pending or self._zi is not None:
+        if self._next_input != 0 or self._pending or self._zi is not None or self._mount_zi is not None:
             raise ValueError("resume_at() must come before the first feed()")
         self._next_input = first_input
         self._next_sample = math.ceil(first_input / self.step_ratio)
