@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from roadheader_twin.core.config import BearingConfig, TwinConfig
 from roadheader_twin.core.model.bearing import make_bearing
+from roadheader_twin.core.model.bearing_frequencies import defect_frequencies
 from roadheader_twin.core.model.coupling import add_coupling
 from roadheader_twin.core.model.faults import active_faults, bearing_config, worn_spline
 from roadheader_twin.core.model.loads import head_loads
@@ -56,12 +57,17 @@ def cage_hz(bearing: BearingConfig, f_r: float) -> float:
 
 def bpfo_hz(bearing: BearingConfig, f_r: float) -> float:
     """Ball (roller) pass frequency of the outer race, N_b f_c, in Hz (= the varying-compliance line, A-B1)."""
-    return bearing.n_rollers * cage_hz(bearing, f_r)
+    return defect_frequencies(bearing.n_rollers, cage_ratio(bearing), f_r).bpfo
 
 
 def bpfi_hz(bearing: BearingConfig, f_r: float) -> float:
     """Roller pass frequency of the inner race, N_b (f_r - f_c), in Hz."""
-    return bearing.n_rollers * (f_r - cage_hz(bearing, f_r))
+    return defect_frequencies(bearing.n_rollers, cage_ratio(bearing), f_r).bpfi
+
+
+def bsf_hz(bearing: BearingConfig, f_r: float) -> float:
+    """Roller spin frequency relative to the cage in Hz (see `defect_frequencies`)."""
+    return defect_frequencies(bearing.n_rollers, cage_ratio(bearing), f_r).bsf
 
 
 @dataclass(frozen=True)
