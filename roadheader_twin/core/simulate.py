@@ -93,6 +93,7 @@ def run(
     random: bool = True,
     progress: Callable[[float, float], None] | None = None,
     scenario: Sequence[ScenarioStep] = (),
+    keep_states: bool = True,
 ) -> SimulationResult:
     """Simulate warm-up + duration seconds; progress(sim_time, total) is called after every block.
 
@@ -101,6 +102,8 @@ def run(
 
     A diverging run stops at the failing step, in whichever block: the result keeps everything computed
     until then (the initial state at least) and carries the error in `diverged`.
+    keep_states False: the rotor states go to the sensor and are then dropped (`states` stays empty), for runs
+    whose record is fast (the high-frequency path's 40 kHz, S-HF4) and only the sensor is wanted.
     """
     rotor = build_rotor(config)
     config = resolve_step(config, rotor)
@@ -126,7 +129,8 @@ def run(
                 result.sensor.extend(sensor.feed(error.partial))
             result.diverged = error
             break
-        result.states.append(states)
+        if keep_states:
+            result.states.append(states)
         result.sensor.extend(sensor.feed(states))
         if progress is not None:
             progress(integrator.time, total)
