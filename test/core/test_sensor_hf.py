@@ -110,7 +110,7 @@ def test_anti_alias_filter_at_25_6_khz() -> None:
 def test_scadas_rates_need_a_record_as_fast(rate: float) -> None:
     """51.2 and 102.4 kHz are refused from the 40 kHz record and taken from one at least as fast."""
     config = sensor_config(sample_rate=rate)
-    with pytest.raises(SensorRateError, match="sensor.sample_rate"):
+    with pytest.raises(SensorRateError, match=r"sensor\.sample_rate"):
         VirtualAccelerometer(config, seed=1, input_period=2.5e-5, channels=CHANNEL)
     steps = math.ceil(rate * 2.5e-4)  # integrator.dt = load.dt / k, recorded at every step
     VirtualAccelerometer(config, seed=1, input_period=2.5e-4 / steps, channels=CHANNEL)
