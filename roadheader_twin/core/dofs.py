@@ -12,13 +12,10 @@ after editing this file delete roadheader_twin/core/model/__pycache__/*.nb[ic].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
-
-if TYPE_CHECKING:  # the configuration imports this module; dofs_of only reads two of its flags
-    from roadheader_twin.core.config import TwinConfig
 
 IntArray = npt.NDArray[np.int64]
 
@@ -157,7 +154,22 @@ def with_housings(structure: DofSet) -> DofSet:
     )
 
 
-def dofs_of(config: TwinConfig) -> DofSet:
+class _Option(Protocol):
+    @property
+    def enabled(self) -> bool: ...
+
+
+class ModelOptions(Protocol):
+    """What dofs_of reads of a TwinConfig (the configuration imports this module, so not TwinConfig itself)."""
+
+    @property
+    def shell(self) -> _Option: ...
+
+    @property
+    def hf_path(self) -> _Option: ...
+
+
+def dofs_of(config: ModelOptions) -> DofSet:
     """The DOF set of a configuration: the rotor, on the shell if shell.enabled (S-H1), with the housings if
     hf_path.enabled (S-HF1). The one place a configuration's DOFs are chosen."""
     dofs = dof_set(bool(config.shell.enabled))
