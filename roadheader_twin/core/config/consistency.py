@@ -27,6 +27,12 @@ def check_consistency(config: TwinConfig) -> None:
         raise ConfigError(
             f"integrator.dt = {integ.dt:g} s must divide load.dt = {load.dt:g} s a whole number of times"
         )
+    if config.hf_path.enabled and integ.step_control != "fixed":  # S-HF4: the step is the housings' business
+        raise ConfigError(
+            f"integrator.step_control = {integ.step_control}: resolves only the modes below integrator."
+            "control_band_hz; with hf_path.enabled the kHz housings need a fixed integrator.dt (25 us: 1.9 % period "
+            "error at 3 kHz, docs/model.md S-HF4)"
+        )
     if head.engaged_to_deg <= head.engaged_from_deg:
         raise ConfigError(
             f"head.engaged_to_deg = {head.engaged_to_deg:g} must exceed head.engaged_from_deg = "
