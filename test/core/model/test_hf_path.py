@@ -135,3 +135,10 @@ def test_hf_run_records_the_housing_channels() -> None:
     assert {"housing1.ax", "housing1.ay", "housing2.ax", "housing2.ay", "shell.ax"} <= set(names)
     state = result.state()
     assert state.q.shape[1] == 15 and state.period == pytest.approx(2.5e-5)
+
+
+def test_step_control_is_refused_with_the_path() -> None:
+    from roadheader_twin.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="kHz housings need a fixed integrator.dt"):
+        load_config("fp6_hf", ["integrator.step_control=period_error"])
