@@ -55,7 +55,8 @@ from roadheader_twin.core.config.yaml_text import MAX_YAML_BYTES, parse_config_t
 __all__ = [
     "BASE_FILE", "CONDITIONS", "FAULT_BEARINGS", "MAX_YAML_BYTES", "POINTS_SECTION", "SCHEMA", "SECTIONS",
     "BearingConfig", "BearingWearFault", "BearingsConfig", "DriveConfig", "FaultsConfig", "HeadConfig",
-    "HfPathConfig", "ImpactsConfig", "IntegratorConfig", "LoadConfig", "LostPicksFault", "RaceDefectFault", "RotorConfig",
+    "HfPathConfig", "ImpactsConfig", "IntegratorConfig", "LoadConfig", "LostPicksFault", "RaceDefectFault",
+    "RotorConfig",
     "SensorChannel", "SensorConfig", "SensorPointConfig", "ShellConfig", "SplineWearFault", "TwinConfig",
     "UnbalanceFault",
     "check_consistency", "condition_provenance", "config_dir", "config_from_file", "config_from_text",

@@ -16,6 +16,7 @@ from roadheader_twin.core.model.loads import LoadGenerator
 from roadheader_twin.core.model.modes import modal_analysis
 from roadheader_twin.core.model.rotor import build_rotor
 from roadheader_twin.core.simulate import run
+from roadheader_twin.errors import ConfigError
 
 FloatArray = np.ndarray
 
@@ -138,7 +139,5 @@ def test_hf_run_records_the_housing_channels() -> None:
 
 
 def test_step_control_is_refused_with_the_path() -> None:
-    from roadheader_twin.errors import ConfigError
-
-    with pytest.raises(ConfigError, match="kHz housings need a fixed integrator.dt"):
+    with pytest.raises(ConfigError, match=r"kHz housings need a fixed integrator\.dt"):
         load_config("fp6_hf", ["integrator.step_control=period_error"])
