@@ -61,6 +61,7 @@ load:
   V_Y: 0.5               # -, coefficient of variation of Y [A-L4]
   R_ZY: 0.8              # -, corr(Z, Y) [A-L5]
   rock_f: 6.0            # -, Protodyakonov f of the rock (sigma_c = 10 f MPa) [S-O2]; picks k_Y, V_Z, V_Y in a scenario [S-O3]
+  rock_law: held         # held: k_Y, V_Z, V_Y held outside f 6-10 [S-O3] | power: the fp6-fp10 power law continued, f 2-16 [S-O7]
   alpha: auto            # 1/s, decay of the load autocorrelation; auto = w*rbar/(2 h_max) [A-L6]
   C1: 1.4                # -, chip coefficients of eq 8 with h, s in cm [A-L7]
   C2: 0.3                # cm [A-L7]

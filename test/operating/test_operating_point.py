@@ -54,6 +54,34 @@ def test_rock_law_joins_fp6_to_fp10() -> None:
     assert OperatingPoint(55, 1.5, 6).sigma_c_mpa == 60.0 and OperatingPoint.rock_f_of_sigma_c(100.0) == 10.0
 
 
+def test_power_rock_law_continues_the_anchors() -> None:
+    """S-O7 (load.rock_law = power): S-O3's line inside [6, 10]; outside, each coefficient is the power law
+    through both anchors (v(f)/v(6) = (f/6)^a, a = ln(v10/v6)/ln(10/6)), continuous at the anchors, rising,
+    held beyond [3, 15], within MODEL.md's quoted ranges; the default (held) unchanged."""
+    held, power = load_config("fp6"), load_config("fp6", ["load.rock_law=power"])
+    assert held.load.rock_law == "held"
+    for f in (6.0, 7.5, 8.0, 10.0):
+        assert [float(v) for v in shape_coefficients(power, f)] == [float(v) for v in shape_coefficients(held, f)]
+    a_k, a_v = math.log(1.0 / 0.8) / math.log(10 / 6), math.log(0.6 / 0.5) / math.log(10 / 6)
+    k_y, v_z, v_y = (float(v) for v in shape_coefficients(power, 4.0))
+    assert k_y == pytest.approx(0.8 * (4 / 6) ** a_k, rel=1e-12)
+    assert v_z == pytest.approx(0.5 * (4 / 6) ** a_v, rel=1e-12)
+    assert v_y == v_z
+    assert float(shape_coefficients(power, 12.0)[0]) == pytest.approx(1.0 * 1.2**a_k, rel=1e-12)
+    for f in (6.0, 10.0):  # continuous at the anchors
+        left, right = (float(shape_coefficients(power, f + d)[0]) for d in (-1e-9, 1e-9))
+        assert left == pytest.approx(right, abs=1e-8)
+    grid = np.linspace(3.0, 15.0, 121)
+    k_grid = shape_coefficients(power, grid)[0]
+    assert np.all(np.diff(k_grid) > 0)
+    assert float(shape_coefficients(power, 1.0)[0]) == float(k_grid[0])
+    assert float(shape_coefficients(power, 25.0)[1]) == float(shape_coefficients(power, 15.0)[1])
+    assert float(k_grid[0]) >= 0.59 and float(k_grid[-1]) <= 2.0
+    assert float(shape_coefficients(power, 3.0)[1]) >= 0.3 and float(shape_coefficients(power, 15.0)[1]) <= 0.7
+    with pytest.raises(ConfigError, match="rock_law"):
+        load_config("fp6", ["load.rock_law=cubic"])
+
+
 def test_head_angle_is_the_integral_of_the_speed() -> None:
     """A 55 -> 27 r/min ramp over 1 s: Theta(t) equals the closed-form integral of w(t) (S-O5)."""
     config = load_config("fp6")

@@ -124,6 +124,7 @@ class LoadConfig:
     V_Y: float = spec("-", 0, 1, tag="A-L4")
     R_ZY: float = spec("-", -1, 1, tag="A-L5")
     rock_f: float = spec("-", 0, 30, lo_open=True, tag="S-O2")
+    rock_law: str = spec(choices=("held", "power"), tag="S-O7")
     alpha: float | None = spec("1/s", 0, 1e6, lo_open=True, tag="A-L6")
     C1: float = spec("-", 0, 100, tag="A-L7")
     C2: float = spec("cm", 0, 100, tag="A-L7")

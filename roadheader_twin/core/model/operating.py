@@ -9,6 +9,12 @@ S-O3  Rock strength moves the load's shape coefficients k_Y, V_Z, V_Y along the 
       held at the nearer end (the paper gives no data there; V <= 1 bounds the chi-square factors). The
       condition's own values are the start: k_Y(f) = k_Y,condition + line(f) - line(f_condition), so a run at
       its condition's point (fp6, fp10 or any --set) is that condition bit for bit.
+S-O7  Option load.rock_law = power (default held: S-O3 as it is): below 6 and above 10 each coefficient
+      continues from the nearer anchor as the power law through both anchors, v(f) = v_anchor (f/f_anchor)^a,
+      a = ln(v10/v6)/ln(10/6) (k_Y 0.437, V 0.357), held outside ROCK_POWER_RANGE = [3, 15], where k_Y and V
+      reach the ends of the ranges MODEL.md quotes for A-L3 (0.6-2) and A-L4 (0.3-0.7). Inside [6, 10] it is
+      S-O3's line. The log-log form is the usual shape of strength scaling in rock cutting (specific energy and
+      pick forces against sigma_c); the exponent is the paper's two points, not data outside them.
 S-O4  The mean cutting force is set by the motor power, as in A-L1: Mbar = P_cut / w, Z_ref = Mbar /
       sum(cos beta r) (the paper's section 4: speed inversely proportional to cutting force). A harder rock at
       the same power and speed gives the same mean force with a smaller chip - the specific energy of
@@ -45,6 +51,8 @@ ROCK_ANCHORS: tuple[tuple[float, tuple[float, float, float]], ...] = (
 SPEED_RANGE_RPM = (1.0, 200.0)  # a point outside is refused (the model is not valid at standstill)
 SWING_RANGE_M_PER_MIN = (0.01, 100.0)
 ROCK_F_RANGE = (0.1, 30.0)
+ROCK_POWER_RANGE = (3.0, 15.0)  # S-O7: the power-law continuation's bounds
+ROCK_LAWS = ("held", "power")  # S-O3, S-O7 (config load.rock_law)
 
 
 @dataclass(frozen=True)
@@ -96,20 +104,33 @@ class OperatingPoint:
         return None
 
 
-def rock_line(rock_f: float | FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(k_Y, V_Z, V_Y) of the S-O3 line at strength f, held outside the anchors."""
+def rock_line(rock_f: float | FloatArray, law: str = "held") -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(k_Y, V_Z, V_Y) of the S-O3 line at strength f: held outside the anchors, or (law "power", S-O7)
+    continued by the anchors' power law up to ROCK_POWER_RANGE."""
     fs = np.array([f for f, _ in ROCK_ANCHORS])
     values = np.array([v for _, v in ROCK_ANCHORS])
     f = np.asarray(rock_f, dtype=np.float64)
-    k_y, v_z, v_y = (np.interp(f, fs, values[:, k]) for k in range(3))
-    return k_y, v_z, v_y
+    line = tuple(np.interp(f, fs, values[:, k]) for k in range(3))
+    if law == "held":
+        return line
+    if law != "power":
+        raise ValueError(f"rock law {law!r}: expected one of {', '.join(ROCK_LAWS)}")
+    bounded = np.clip(f, *ROCK_POWER_RANGE)
+    exponents = np.log(values[1] / values[0]) / math.log(fs[1] / fs[0])
+    out = []
+    for k in range(3):
+        below = values[0, k] * (bounded / fs[0]) ** exponents[k]
+        above = values[1, k] * (bounded / fs[1]) ** exponents[k]
+        out.append(np.where(f < fs[0], below, np.where(f > fs[1], above, line[k])))
+    return out[0], out[1], out[2]
 
 
 def shape_coefficients(config: TwinConfig, rock_f: float | FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(k_Y, V_Z, V_Y) at strength f: the condition's values moved along the S-O3 line (exact at its own f)."""
+    """(k_Y, V_Z, V_Y) at strength f: the condition's values moved along the S-O3 line (S-O7 with the power
+    law; exact at its own f)."""
     load = config.load
-    now = rock_line(rock_f)
-    start = rock_line(load.rock_f)
+    now = rock_line(rock_f, load.rock_law)
+    start = rock_line(load.rock_f, load.rock_law)
     k_y, v_z, v_y = (base + (n - s) for base, n, s in zip((load.k_Y, load.V_Z, load.V_Y), now, start, strict=True))
     return k_y, np.clip(v_z, 0.0, 1.0), np.clip(v_y, 0.0, 1.0)
 
