@@ -36,19 +36,33 @@ def twin_windows(config: TwinConfig, seeds: list[int], duration: float, names: t
     return np.concatenate(rows)
 
 
+def table_data(table: FeatureTable) -> dict[str, object]:
+    """The table as JSON data: f, mean, std, names (and correlation, when it has one)."""
+    data: dict[str, object] = {"f": table.f.tolist(), "mean": table.mean.tolist(), "std": table.std.tolist(),
+                               "names": list(table.names)}
+    if table.correlation is not None:
+        data["correlation"] = table.correlation.tolist()
+    return data
+
+
+def table_of_data(data: dict[str, object]) -> FeatureTable:
+    """table_data's inverse (ValueError, KeyError or TypeError for anything else)."""
+    correlation = data.get("correlation")
+    return FeatureTable(np.asarray(data["f"], dtype=np.float64), np.asarray(data["mean"], dtype=np.float64),
+                        np.asarray(data["std"], dtype=np.float64), tuple(data["names"]),  # type: ignore[arg-type]
+                        None if correlation is None else np.asarray(correlation, dtype=np.float64))
+
+
 def save_table(table: FeatureTable, path: Path) -> None:
-    """JSON: f, mean, std, names."""
-    path.write_text(json.dumps({"f": table.f.tolist(), "mean": table.mean.tolist(), "std": table.std.tolist(),
-                                "names": list(table.names)}, indent=1), encoding="utf-8")
+    """JSON: f, mean, std, names (correlation)."""
+    path.write_text(json.dumps(table_data(table), indent=1), encoding="utf-8")
 
 
 def load_table(path: Path) -> FeatureTable:
     """A table written by save_table; DataFormatError (one line) for anything else."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        return FeatureTable(np.asarray(data["f"], dtype=np.float64), np.asarray(data["mean"], dtype=np.float64),
-                            np.asarray(data["std"], dtype=np.float64), tuple(data["names"]))
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
+        return table_of_data(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as exc:
         raise DataFormatError(path, f"not a rock table ({type(exc).__name__}: {exc})") from None
 
 

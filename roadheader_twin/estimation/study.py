@@ -9,6 +9,7 @@ shell.k_s off by +10 %, and returns offline.validation's figures for both.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +18,7 @@ import numpy.typing as npt
 
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.scenario import ScenarioStep
 from roadheader_twin.core.simulate import run
 from roadheader_twin.estimation import offline
 
@@ -37,10 +39,11 @@ class TwinMeasurement:
 
 
 def twin_measurement(config: TwinConfig, seed: int, duration: float, names: tuple[str, ...],
-                     noise: float = 0.02) -> TwinMeasurement:
-    """Run the twin (its sensor noise off) and add white noise of `noise` x each channel's RMS."""
+                     noise: float = 0.02, scenario: Sequence[ScenarioStep] = ()) -> TwinMeasurement:
+    """Run the twin (its sensor noise off; `scenario`: its operating-point changes) and add white noise of
+    `noise` x each channel's RMS. Times t are the run's (the warm-up included)."""
     machine = dataclasses.replace(config, sensor=dataclasses.replace(config.sensor, noise_density=0.0))
-    result = run(machine, seed, duration)
+    result = run(machine, seed, duration, scenario=scenario)
     state, sensor = result.state(), result.sensor_block()
     if sensor is None:
         raise ValueError("the run produced no sensor samples")
@@ -54,6 +57,12 @@ def twin_measurement(config: TwinConfig, seed: int, duration: float, names: tupl
     true_f = np.column_stack([np.interp(t_s[keep], t, state.head_load[:, k]) for k in (1, 0, 3)])
     true_b = np.column_stack([np.interp(t_s[keep], t, state.bearing_force[:, k]) for k in range(4)])
     return TwinMeasurement(y, t_s[keep], true_f, true_b, sensor.sample_rate)
+
+
+def measurement_part(m: TwinMeasurement, start_s: float, stop_s: float) -> TwinMeasurement:
+    """The samples of m with start_s <= t < stop_s."""
+    keep = (m.t >= start_s) & (m.t < stop_s)
+    return TwinMeasurement(m.y[keep], m.t[keep], m.true_force[keep], m.true_bearing[keep], m.sample_rate)
 
 
 def estimate_measurement(config: TwinConfig, m: TwinMeasurement, names: tuple[str, ...]) -> offline.Estimate:
