@@ -108,6 +108,7 @@ def cmd_up(args: argparse.Namespace) -> int:
         monitor_params=monitor_params,
         namespace=args.namespace,
         follow=args.follow,
+        estimator=args.estimator,
         machine_emulator=args.machine_emulator,
         machine_seed=args.machine_seed,
         machine_overrides=list(args.machine_overrides),
@@ -174,6 +175,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--monitor-param", metavar="NAME=VALUE", action="append", default=[], dest="monitor_params",
         help="with --dashboard: a monitor parameter from the start, e.g. alert_mm_s=30 (repeatable; "
         "docs/monitoring.md)",
+    )
+    up.add_argument(
+        "--estimator", action="store_true",
+        help="also run the load_estimator node: estimated head loads, bearing loads and life, rock strength "
+             "from the accelerations (docs/estimation.md)",
     )
     up.add_argument(
         "--follow", action="store_true",

@@ -5,7 +5,9 @@ compiled (or loaded from numba's cache); the filter is tuned on the first `tune_
 channel the noise std, X-K7, one Riccati solution), which are then estimated as well. Each block is filtered and a
 fixed lag of `lag` samples smoothed (X-K5): the estimates of a block come out `lag` samples after they were
 measured. A gap in first_index (a lost block on a best-effort topic) restarts the filter from its prior and is
-counted. Bearing life accumulates over everything estimated (X-L3..X-L5).
+counted. Bearing life accumulates over everything estimated (X-L3..X-L5), on top of the damage of the
+estimators before it (a rebuild at an operating-point change). RockTracker turns the estimates into the rock
+strength window by window (X-R6..X-R8).
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ from roadheader_twin.estimation.life import (
     life_at,
 )
 from roadheader_twin.estimation.offline import SETTLE_S, default_tuning, force_prior
+from roadheader_twin.estimation.rock import RockEstimator, band_features
+from roadheader_twin.estimation.rock_scenario import WALK_PER_S, WINDOW_S, PointTable, nearest_table
 from roadheader_twin.estimation.statespace import LinearModel, build_linear_model
 
 FloatArray = npt.NDArray[np.float64]
@@ -66,9 +70,12 @@ class OnlineEstimator:
     """SensorBlocks in, EstimateBlocks out (see the module docstring)."""
 
     def __init__(self, config: TwinConfig, names: tuple[str, ...], sample_rate: float, lag: int = 256,
-                 tune_s: float = 1.0, noise_fraction: float = NOISE_FRACTION, background: bool = False) -> None:
+                 tune_s: float = 1.0, noise_fraction: float = NOISE_FRACTION, background: bool = False,
+                 prior_damage: tuple[float, float] = (0.0, 0.0)) -> None:
         """background: solve the tuning in a worker thread while blocks are buffered (the node: a stall there
-        would drop blocks of a best-effort stream); False: in feed(), deterministic block boundaries."""
+        would drop blocks of a best-effort stream); False: in feed(), deterministic block boundaries.
+        prior_damage: the Miner damage of each bearing before this estimator (X-L5)."""
+        self.prior_damage = prior_damage
         self.config = config
         self.names = names
         self.sample_rate = sample_rate
@@ -199,6 +206,48 @@ class OnlineEstimator:
         duration = self.estimated_samples / self.sample_rate
         return tuple(
             life_at(name, self.ratings[b], float((self._life_sum[b] / n) ** (1.0 / LIFE_EXPONENT)),
-                    self.config.drive.speed_rpm, duration)
+                    self.config.drive.speed_rpm, duration, self.prior_damage[b])
             for b, name in enumerate(BEARING_NAMES)
         )
+
+
+class RockTracker:
+    """EstimateBlocks in, a rock-strength posterior per whole WINDOW_S window of estimates out (X-R6..X-R8).
+
+    Windows are aligned to the estimates' sample index; the first window after a start, a restart of the
+    filter (a gap in the estimates) or an operating-point change is skipped (the filter's start-up)."""
+
+    def __init__(self, tables: list[PointTable], speed_rpm: float, swing_m_per_min: float) -> None:
+        self.tables = tables
+        self.estimator = RockEstimator(nearest_table(tables, speed_rpm, swing_m_per_min).table, WINDOW_S,
+                                       WALK_PER_S)
+        self._held: list[FloatArray] = []
+        self._next = -1  # sample index expected next
+        self._skip = 1  # windows still to skip
+        self.updates = 0
+
+    def change_point(self, speed_rpm: float, swing_m_per_min: float) -> None:
+        """A new operating point: its table, the prior again (X-R8), the next window skipped."""
+        self.estimator.use_table(nearest_table(self.tables, speed_rpm, swing_m_per_min).table)
+        self.estimator.reset()
+        self._held, self._skip = [], 1
+
+    def feed(self, block: EstimateBlock) -> int:
+        """Take a block's force estimates; returns the number of windows the posterior was updated with."""
+        if self._next >= 0 and block.first_index != self._next:
+            self._held, self._skip = [], 1
+        self._next = block.first_index + len(block)
+        self._held.append(block.force)
+        n = int(WINDOW_S * block.sample_rate)  # as band_features
+        held = np.concatenate(self._held)
+        done = 0
+        while held.shape[0] >= n:
+            window, held = held[:n], held[n:]
+            if self._skip > 0:
+                self._skip -= 1
+                continue
+            self.estimator.update(band_features(window, block.sample_rate, WINDOW_S)[0])
+            done += 1
+        self._held = [held]
+        self.updates += done
+        return done

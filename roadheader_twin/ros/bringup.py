@@ -65,6 +65,7 @@ MONITOR = "monitor"
 MACHINE_MONITOR, RESIDUAL_MONITOR = "machine_monitor", "residual_monitor"  # with --machine-pairs (docs/sync.md)
 MONITORING = (MONITOR, MACHINE_MONITOR, RESIDUAL_MONITOR, "dashboard")  # started before the stages, stopped after
 DASHBOARD_READY = "dashboard_ready.json"
+ESTIMATOR = "load_estimator"  # up --estimator: started before the stages, stopped after them
 READY_FILE = ".recorder_ready"  # written by the recorder node into its out_dir
 RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"  # marks every process of one bring-up (tests look for it in /proc)
 FASTDDS_XML = "fastdds_twin.xml"
@@ -484,6 +485,8 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
             sup.wait_recorder(bag_dir)
     if options.dashboard:
         _start_monitoring(sup, options)
+    if options.estimator:  # builds its model (~10 s) while the stages start; it subscribes after that
+        sup.start(ESTIMATOR, [])
     if options.machine_emulator is not None:
         start_machine(sup, options, shipped_file(PARAMS_YAML))
     elif options.follow:
@@ -537,6 +540,7 @@ def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> No
         sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
     sup.stop(tuple(reversed(PRODUCERS)))
     sup.stop(MACHINE_NODES)  # up --machine-emulator: the machine and the follower after the twin
+    sup.stop((ESTIMATOR,))  # up --estimator: SIGINT writes its summary
     sup.stop(MONITORING)  # running until stopped (SIGINT: last diagnostics, summary)
     # the recorder drains: up to 4 s for the producers to go, then its readers' backlog (long on a busy machine)
     sup.stop((RECORDER,), grace=RECORDER_GRACE_S)

@@ -40,6 +40,7 @@ class BringupOptions:
     machine_overrides: list[str] = field(default_factory=list)  # its --set items
     machine_pairs: list[str] | None = None  # up --machine-pairs: the machine's monitor and the residuals too
     scenario: Path | None = None  # YAML of timed operating points (up --scenario, docs/sync.md)
+    estimator: bool = False  # also run the load_estimator node (up --estimator, docs/estimation.md)
 
 
 class NodeStarter(Protocol):

@@ -8,7 +8,8 @@
   const mns = (cfg.machine_namespace || "").replace(/\/$/, "");
   const T = { acc: ns + "/acceleration", cond: ns + "/condition", spec: ns + "/spectrum", diag: "/diagnostics",
     status: ns + "/dashboard/status", order: ns + "/order_spectrum", op: ns + "/operating_point/applied",
-    resid: ns + "/residual", macc: mns + "/acceleration", mcond: mns + "/condition" };
+    resid: ns + "/residual", macc: mns + "/acceleration", mcond: mns + "/condition",
+    life: ns + "/bearing_life", rock: ns + "/rock_estimate" };
   const twin = window.__twin = { counts: {}, latency: [], clock: [], lostSamples: 0, plots: {}, scales: {},
     errors: [], connected: false, restarts: 0 };
   const ACC_SECONDS = 2, TREND_SECONDS = 120, WATERFALL_ROWS = 60;
@@ -234,6 +235,28 @@
     twin.plots.op = trend.t.length; twin.plots.opEvents = opEvents.length;
   }
 
+  // ------------------------------------------------------------------ bearing life and rock (load_estimator)
+  const fmtH = (h) => !isFinite(h) ? "∞" : h >= 1e5 ? h.toExponential(2) : h.toFixed(0);
+  function onBearingLife(m) {
+    const rows = m.bearing.map((b, k) => ({ bearing: b, p_kn: m.equivalent_load_n[k] / 1e3, l10_h: m.l10_h[k],
+      damage: m.damage[k], rate: m.damage_per_cutting_hour[k], projected_h: m.projected_life_h[k] }));
+    twin.life = { rows, cutting_h: m.cutting_time_h, t: stampNs(m.header) * 1e-9 };
+    const body = $("life").querySelector("tbody"); body.innerHTML = "";
+    for (const r of rows) {
+      const tr = document.createElement("tr"); tr.dataset.bearing = r.bearing;
+      tr.innerHTML = `<td>${r.bearing}</td><td>${r.p_kn.toFixed(1)}</td><td>${fmtH(r.l10_h)}</td>` +
+        `<td>${r.damage.toExponential(2)}</td><td>${r.rate.toExponential(2)}</td><td>${fmtH(r.projected_h)}</td>`;
+      body.appendChild(tr);
+    }
+    $("life-time").textContent = (m.cutting_time_h * 3600).toFixed(0);
+  }
+  function onRock(m) {
+    const k = m.class_probability.indexOf(Math.max(...m.class_probability));
+    twin.rock = { f: m.rock_f, std: m.rock_f_std, label: m.class_labels[k], p: m.class_probability[k] };
+    $("rock").textContent = `f = ${m.rock_f.toFixed(1)} ± ${m.rock_f_std.toFixed(1)}, ${m.class_labels[k]} ` +
+      `(p = ${m.class_probability[k].toFixed(2)})`;
+  }
+
   // ------------------------------------------------------------------ order map
   function onOrderSpectrum(m) {
     if (m.channel !== $("spec-channel").value) return;
@@ -294,7 +317,8 @@
   const decoders = {}, topicOf = {};
   let nextSub = 1;
   const handlers = { [T.acc]: onAcceleration, [T.cond]: onCondition, [T.spec]: onSpectrum, [T.diag]: onDiagnostics,
-    [T.order]: onOrderSpectrum, [T.op]: onOperatingPoint, [T.resid]: onResidual };
+    [T.order]: onOrderSpectrum, [T.op]: onOperatingPoint, [T.resid]: onResidual, [T.life]: onBearingLife,
+    [T.rock]: onRock };
   if (mns) Object.assign(handlers, { [T.macc]: onMachineAcceleration, [T.mcond]: onMachineCondition });
   ws.onopen = () => { twin.connected = true; $("conn").textContent = "connected"; };
   ws.onclose = () => { twin.connected = false; $("conn").textContent = "disconnected"; };
