@@ -63,16 +63,18 @@ class FeatureTable:
 
 
 def table_from_windows(windows: dict[float, FloatArray], names: tuple[str, ...],
-                       correlated: bool = False) -> FeatureTable:
+                       correlated: bool = False, shrinkage: float = 0.0) -> FeatureTable:
     """A FeatureTable from feature windows (n_windows, n_features) per rock strength f (X-R1); correlated:
-    with the features' correlation pooled over the rows (each row's windows centred on its own mean)."""
+    with the features' correlation pooled over the rows (each row's windows centred on its own mean), shrunk
+    towards the identity by `shrinkage` (0: as estimated, 1: independent; a 12 x 12 correlation from tens of
+    windows is noisy, and its inverse overconfident)."""
     fs = sorted(windows)
     mean = np.array([windows[f].mean(axis=0) for f in fs])
     std = np.array([windows[f].std(axis=0, ddof=1) for f in fs])
     correlation = None
     if correlated:
         scaled = np.concatenate([(windows[f] - mean[j]) / std[j] for j, f in enumerate(fs)])
-        correlation = np.corrcoef(scaled.T)
+        correlation = (1.0 - shrinkage) * np.corrcoef(scaled.T) + shrinkage * np.eye(mean.shape[1])
     return FeatureTable(np.array(fs, dtype=np.float64), mean, std, names, correlation)
 
 
@@ -125,6 +127,14 @@ class RockEstimator:
         kernel = np.exp(-0.5 * (offsets / sigma) ** 2) if sigma > 0 else np.ones(1)
         self._kernel = kernel / kernel.sum()
 
+    def log_likelihood(self, features: FloatArray) -> FloatArray:
+        """ln p(features | f) on the grid (X-R2), up to a constant."""
+        z = (features[None, :] - self._mean) / self._std
+        quadratic = np.sum(z * z, axis=1) if self._inverse_correlation is None else np.einsum(
+            "gi,ij,gj->g", z, self._inverse_correlation, z)
+        return np.asarray(-0.5 * quadratic - np.sum(np.log(self._std), axis=1) - 0.5 * self._log_det_correlation,
+                          dtype=np.float64)
+
     def use_table(self, table: FeatureTable) -> None:
         """The likelihood of `table` from the next window on (e.g. the table of a new operating point)."""
         self.table = table
@@ -136,11 +146,7 @@ class RockEstimator:
     def update(self, features: FloatArray) -> None:
         """One window: predict by the random walk (X-R3), then weigh by the likelihood (X-R2)."""
         predicted = np.convolve(self.posterior, self._kernel, mode="same")
-        z = (features[None, :] - self._mean) / self._std
-        quadratic = np.sum(z * z, axis=1) if self._inverse_correlation is None else np.einsum(
-            "gi,ij,gj->g", z, self._inverse_correlation, z)
-        log_like = -0.5 * quadratic - np.sum(np.log(self._std), axis=1) - 0.5 * self._log_det_correlation
-        log_post = np.log(np.maximum(predicted, 1e-300)) + log_like
+        log_post = np.log(np.maximum(predicted, 1e-300)) + self.log_likelihood(features)
         post = np.exp(log_post - log_post.max())
         self.posterior = post / post.sum()
 

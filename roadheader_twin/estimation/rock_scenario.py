@@ -7,14 +7,17 @@ X-R6 The machine's points: softer rock is cut faster. f 4 at 55 r/min and 2.0 m/
 X-R7 One likelihood table per machine point (speed, swing), rows at f = TABLE_F (3 to 11), from the twin's own
      runs at that point and f: the loads estimated from the shell channels (2 % noise, as `estimate` does) with
      the estimator's model of the point (point_config at MODEL_F: the rock is unknown to the model), the
-     band_features of every settled 1 s window; the features' correlation pooled over the rows (X-R2).
+     band_features of every settled 1 s window; the features' correlation pooled over the rows (X-R2), shrunk
+     towards the identity by the SHRINKAGES value with the best leave-one-seed-out predictive likelihood of
+     the table's own windows (a rule on the table's seeds; the scenario's seeds are never used).
 X-R8 A change of the operating point selects that point's table and resets the posterior to the uniform prior
      (the operator changes the point when the rock changes); between changes the random walk follows the rock.
 X-R9 Offline, each operating point's stretch is estimated with its own linear model from PRE_ROLL_S before
      its start to PRE_ROLL_S after its end (the smoother's start-up and end fall outside the stretch).
 
     python -m roadheader_twin.estimation.rock_scenario table --seeds 101-102 --duration 10 --out tables.json
-    python -m roadheader_twin.estimation.rock_scenario run --tables tables.json --seeds 201-203 --segment 8
+    python -m roadheader_twin.estimation.rock_scenario run --tables tables.json --seeds 201-203 --segment 8 \
+        --features scenario_features.json
 """
 
 from __future__ import annotations
@@ -57,6 +60,7 @@ WINDOW_S = 1.0
 WALK_PER_S = 0.5  # X-R3 between operating-point changes
 TRACK_S = 3.0  # issue 17: within +-1 of the truth this long after each step
 TOLERANCE_F = 1.0
+SHRINKAGES = (0.0, 0.25, 0.5, 0.75, 1.0)
 PACKAGED_TABLES = Path(__file__).resolve().parent.parent / "data" / "rock_tables.json"  # built as above
 
 
@@ -109,11 +113,55 @@ def build_tables(seeds: Sequence[int], duration: float, progress: bool = True) -
             windows[f] = point_windows(base, speed, swing, f, seeds, duration)
             if progress:
                 print(f"{speed:g} r/min, {swing:g} m/min, f {f:g}: {len(windows[f])} windows", flush=True)
-        table = table_from_windows(windows, BAND_FEATURE_NAMES, correlated=True)
-        points.append({"speed_rpm": speed, "swing_m_per_min": swing, "table": table_data(table),
+        points.append({"speed_rpm": speed, "swing_m_per_min": swing,
                        "windows": {f"{f:g}": w.tolist() for f, w in windows.items()}})
-    return {"overrides": list(BASE_OVERRIDES), "model_f": MODEL_F, "seeds": list(seeds), "duration_s": duration,
-            "points": points}
+    return tables_of_windows({"overrides": list(BASE_OVERRIDES), "model_f": MODEL_F, "seeds": list(seeds),
+                              "duration_s": duration, "points": points})
+
+
+def _point_windows(point: dict[str, Any]) -> dict[float, FloatArray]:
+    return {float(f): np.asarray(w, dtype=np.float64) for f, w in point["windows"].items()}
+
+
+def held_out_score(data: dict[str, Any], shrinkage: float) -> float:
+    """Mean ln p of each seed's windows at their own row, the table built from the other seeds' (X-R7)."""
+    n_seeds = len(data["seeds"])
+    scores: list[float] = []
+    for point in data["points"]:
+        windows = _point_windows(point)
+        for held in range(n_seeds):
+            train, test = {}, {}
+            for f, w in windows.items():
+                per_seed = np.array_split(w, n_seeds)
+                test[f] = per_seed[held]
+                train[f] = np.concatenate([p for k, p in enumerate(per_seed) if k != held])
+            estimator = RockEstimator(table_from_windows(train, BAND_FEATURE_NAMES, True, shrinkage), WINDOW_S,
+                                      0.0, grid=np.array(sorted(windows)))
+            for j, f in enumerate(sorted(windows)):
+                scores.extend(estimator.log_likelihood(row)[j] for row in test[f])
+    return float(np.mean(scores))
+
+
+def tables_of_windows(data: dict[str, Any]) -> dict[str, Any]:
+    """data with each point's table from its windows, at the shrinkage of the best held-out score (X-R7)."""
+    scores = {lam: held_out_score(data, lam) for lam in SHRINKAGES} if len(data["seeds"]) > 1 else {1.0: 0.0}
+    shrinkage = max(scores, key=lambda lam: scores[lam])
+    for point in data["points"]:
+        table = table_from_windows(_point_windows(point), BAND_FEATURE_NAMES, True, shrinkage)
+        point["table"] = table_data(table)
+    return {**data, "shrinkage": shrinkage, "held_out_scores": {f"{k:g}": v for k, v in scores.items()}}
+
+
+def merge_tables(paths: Sequence[Path]) -> dict[str, Any]:
+    """The windows of several build_tables files (same points, other seeds) as one, tables rebuilt."""
+    first = json.loads(paths[0].read_text(encoding="utf-8"))
+    for path in paths[1:]:
+        more = json.loads(path.read_text(encoding="utf-8"))
+        first["seeds"] += more["seeds"]
+        for mine, theirs in zip(first["points"], more["points"], strict=True):
+            for f, w in theirs["windows"].items():
+                mine["windows"][f] = mine["windows"][f] + w
+    return tables_of_windows(first)
 
 
 def read_tables(path: Path) -> list[PointTable]:
@@ -164,34 +212,69 @@ class RockTrack:
                 "max_settled_error": float(error[settled].max())}
 
 
-def run_scenario(tables: Sequence[PointTable], seed: int, segment_s: float = 8.0) -> RockTrack:
-    """The twin through 4 -> 6 -> 10 (seed), its rock strength estimated window by window (X-R6..X-R9)."""
+@dataclass(frozen=True)
+class Stretch:
+    """One operating point's stretch of a scenario run: its truth, point and window features from its start."""
+
+    rock_f: float
+    speed_rpm: float
+    swing_m_per_min: float
+    start_s: float  # analysed time of its start
+    features: FloatArray = field(repr=False)  # (n_windows, n_features)
+
+
+def scenario_features(seed: int, segment_s: float = 8.0) -> list[Stretch]:
+    """The twin through 4 -> 6 -> 10 (seed), each stretch's loads estimated with its point's model (X-R9)
+    and its window features (the expensive part: the twin and the smoother)."""
     base = base_config()
     f0, speed0, swing0 = MACHINE_POINTS[0]
     start = point_config(base, OperatingPoint(speed0, swing0, f0))
-    steps = scenario_steps(segment_s)
     total = segment_s * len(MACHINE_POINTS)
-    m = twin_measurement(start, seed, total + PRE_ROLL_S, CHANNELS, scenario=steps)
+    m = twin_measurement(start, seed, total + PRE_ROLL_S, CHANNELS, scenario=scenario_steps(segment_s))
     warmup = start.integrator.warmup
-    estimator = RockEstimator(tables[0].table, WINDOW_S, WALK_PER_S)
-    t_end, truth, mean, std = [], [], [], []
+    out = []
     for k, (f, speed, swing) in enumerate(MACHINE_POINTS):
         a, b = k * segment_s, (k + 1) * segment_s
         part = measurement_part(m, warmup + a - PRE_ROLL_S, warmup + b + PRE_ROLL_S)
         force = estimate_measurement(model_config(base, speed, swing), part, CHANNELS).force
         inside = (part.t >= warmup + a) & (part.t < warmup + b)
-        features = band_features(force[inside], m.sample_rate, WINDOW_S)
-        estimator.use_table(nearest_table(tables, speed, swing).table)
-        estimator.reset()  # X-R8
-        first = 1 if k == 0 else 0  # the run's own start: the filter's start-up, no pre-roll before it
-        for j in range(first, len(features)):
-            estimator.update(features[j])
-            t_end.append(a + (j + 1) * WINDOW_S)
-            truth.append(f)
+        out.append(Stretch(f, speed, swing, a, band_features(force[inside], m.sample_rate, WINDOW_S)))
+    return out
+
+
+def track_stretches(tables: Sequence[PointTable], stretches: Sequence[Stretch],
+                    walk_per_s: float = WALK_PER_S) -> RockTrack:
+    """The posterior window by window (X-R8: each stretch on its point's table, from the prior; the run's
+    first window, the filter's start-up, left out)."""
+    estimator = RockEstimator(tables[0].table, WINDOW_S, walk_per_s)
+    t_end, truth, mean, std = [], [], [], []
+    for k, stretch in enumerate(stretches):
+        estimator.use_table(nearest_table(tables, stretch.speed_rpm, stretch.swing_m_per_min).table)
+        estimator.reset()
+        for j in range(1 if k == 0 else 0, len(stretch.features)):
+            estimator.update(stretch.features[j])
+            t_end.append(stretch.start_s + (j + 1) * WINDOW_S)
+            truth.append(stretch.rock_f)
             mean.append(estimator.mean())
             std.append(estimator.std())
     return RockTrack(np.array(t_end), np.array(truth), np.array(mean), np.array(std),
-                     tuple(s.t for s in steps))
+                     tuple(s.start_s for s in stretches[1:]))
+
+
+def save_stretches(runs: dict[int, list[Stretch]], path: Path) -> None:
+    """Scenario features per seed as JSON (what `run --features` reads back)."""
+    path.write_text(json.dumps({str(seed): [{"rock_f": s.rock_f, "speed_rpm": s.speed_rpm,
+                                             "swing_m_per_min": s.swing_m_per_min, "start_s": s.start_s,
+                                             "features": s.features.tolist()} for s in stretches]
+                                for seed, stretches in runs.items()}), encoding="utf-8")
+
+
+def read_stretches(path: Path) -> dict[int, list[Stretch]]:
+    """save_stretches' file."""
+    data = json.loads(path.read_text(encoding="utf-8"))
+    return {int(seed): [Stretch(s["rock_f"], s["speed_rpm"], s["swing_m_per_min"], s["start_s"],
+                                np.asarray(s["features"], dtype=np.float64)) for s in stretches]
+            for seed, stretches in data.items()}
 
 
 def _seeds(text: str) -> list[int]:
@@ -207,25 +290,31 @@ def main(argv: list[str] | None = None) -> int:
     table.add_argument("--seeds", default="101-102")
     table.add_argument("--duration", type=float, default=10.0)
     table.add_argument("--out", type=Path, required=True)
+    merge = sub.add_parser("merge")
+    merge.add_argument("files", type=Path, nargs="+")
+    merge.add_argument("--out", type=Path, required=True)
     scenario = sub.add_parser("run")
     scenario.add_argument("--tables", type=Path, required=True)
     scenario.add_argument("--seeds", default="201-203")
     scenario.add_argument("--segment", type=float, default=8.0)
-    scenario.add_argument("--out", type=Path)
+    scenario.add_argument("--features", type=Path, help="scenario features JSON: read if it exists, else written")
     args = parser.parse_args(argv)
     if args.command == "table":
         args.out.write_text(json.dumps(build_tables(_seeds(args.seeds), args.duration)), encoding="utf-8")
         print(f"tables: {args.out}")
         return 0
+    if args.command == "merge":
+        merged = merge_tables(args.files)
+        args.out.write_text(json.dumps(merged), encoding="utf-8")
+        print(f"tables: {args.out} (seeds {merged['seeds']}, shrinkage {merged['shrinkage']:g})")
+        return 0
     tables = read_tables(args.tables)
-    tracks = {}
-    for seed in _seeds(args.seeds):
-        track = run_scenario(tables, seed, args.segment)
-        print(json.dumps({"seed": seed, **track.figures()}), flush=True)
-        tracks[seed] = track
-    if args.out is not None:
-        np.savez(args.out, **{f"{name}_{seed}": getattr(tr, name) for seed, tr in tracks.items()
-                              for name in ("t_end", "truth", "mean", "std")})
+    runs = read_stretches(args.features) if args.features is not None and args.features.exists() else {
+        seed: scenario_features(seed, args.segment) for seed in _seeds(args.seeds)}
+    if args.features is not None and not args.features.exists():
+        save_stretches(runs, args.features)
+    for seed, stretches in runs.items():
+        print(json.dumps({"seed": seed, **track_stretches(tables, stretches).figures()}), flush=True)
     return 0
 
 
