@@ -1,7 +1,9 @@
-"""Issue 17 section 4 on held-out seeds (not those of the documented study): the twin as the machine, random
-loads, 2 % sensor noise, only shell.ax and shell.ay. Thresholds: the issue's where the study reaches them on
-every seed (correlation, bearing-force RMS, L10 consumption), and the study's worst case plus margin for the
-RMS error, which reaches the issue's 20 % on 7 of 8 axis-seeds (docs/estimation.md)."""
+"""Issue 17 section 4 on a held-out seed (not one of the documented study's, nor of the tuning's): the twin as
+the machine, random loads, 2 % sensor noise, only shell.ax and shell.ay, a 16 s record (docs/estimation.md
+section 4: over 6 s the error ratio scatters by +-5 points with the record's share of 0.5-1.5 Hz content,
+which accelerations cannot see). Thresholds: the issue's (correlation >= 0.9, RMS error <= 20 % per axis,
+bearing-force RMS within 15 %, L10 consumption within 10 %); the 10 % boom-stiffness error degrades, does not
+break."""
 
 from __future__ import annotations
 
@@ -11,13 +13,13 @@ from roadheader_twin.core.config import load_config
 from roadheader_twin.estimation.study import seed_study
 
 
-@pytest.mark.parametrize("seed", [25, 26])
+@pytest.mark.parametrize("seed", [37])
 def test_shell_only_estimate_on_an_unseen_seed(seed: int) -> None:
-    figures = seed_study(load_config("fp6", ["shell.enabled=true"]), seed, 6.0, ("shell.ax", "shell.ay"))
+    figures = seed_study(load_config("fp6", ["shell.enabled=true"]), seed, 16.0, ("shell.ax", "shell.ay"))
     exact, wrong = figures["exact"], figures["k_s+10%"]
     for axis in ("Fx", "Fy"):
         assert exact["force"][axis]["correlation"] >= 0.9
-        assert exact["force"][axis]["rms_error_ratio"] <= 0.3
+        assert exact["force"][axis]["rms_error_ratio"] <= 0.20
         assert wrong["force"][axis]["correlation"] >= 0.9  # the 10 % boom error degrades, does not break
         assert wrong["force"][axis]["rms_error_ratio"] >= exact["force"][axis]["rms_error_ratio"] - 0.02
     for name, bearing in exact["bearing_force"].items():
