@@ -1,8 +1,8 @@
 """The load_estimator node over real DDS gives what OnlineEstimator gives on the same blocks, and loses none.
 
 The test process runs 3 s of the shell-enabled twin, publishes its AccelerationBlocks (reliable) to a
-load_estimator process and collects LoadEstimate, WrenchStamped, BearingLoadEstimate and BearingLife; the
-same blocks go through the core in this process."""
+load_estimator process and collects LoadEstimate, WrenchStamped, BearingLoadEstimate, BearingLife and
+RockEstimate; the same blocks go through the core in this process."""
 
 from __future__ import annotations
 
@@ -23,12 +23,14 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
+from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate, RockEstimate
 
 from roadheader_twin.core.blocks import SensorBlock
 from roadheader_twin.core.config import load_config
 from roadheader_twin.core.simulate import run
-from roadheader_twin.estimation.online import OnlineEstimator
+from roadheader_twin.estimation.online import OnlineEstimator, RockTracker
+from roadheader_twin.estimation.rock import CLASS_LABELS
+from roadheader_twin.estimation.rock_scenario import PACKAGED_TABLES, read_tables
 from roadheader_twin.io.wire.messages import acceleration_block_fields
 from roadheader_twin.ros import qos
 from roadheader_twin.ros.convert import to_msg
@@ -41,6 +43,7 @@ OUT_TOPICS = {
     "/roadheader/estimated_load/wrench": WrenchStamped,
     "/roadheader/estimated_bearing_load": BearingLoadEstimate,
     "/roadheader/bearing_life": BearingLife,
+    "/roadheader/rock_estimate": RockEstimate,
 }
 
 
@@ -142,6 +145,18 @@ def test_estimates_equal_the_core_and_none_is_lost(session: dict[str, Any]) -> N
     assert lives and list(lives[-1].bearing) == ["b1", "b2"] and all(v > 0 for v in lives[-1].l10_h)
     summary = json.loads(session["summary"].read_text())
     assert summary["lost_samples"] == 0 and summary["restarts"] == 0
+    # the rock strength: one posterior per whole second after the first, the core's tracker's on the same estimates
+    config = session["config"]
+    tracker = RockTracker(read_tables(PACKAGED_TABLES), config.drive.speed_rpm, config.drive.swing_m_per_min)
+    means = []
+    for block in expected:
+        if tracker.feed(block):
+            means.append(tracker.estimator.mean())
+    rocks = session["got"]["/roadheader/rock_estimate"]
+    assert len(rocks) == len(means) >= 1
+    for msg, mean in zip(rocks, means, strict=True):
+        assert msg.rock_f == mean and msg.rock_f_std > 0
+        assert list(msg.class_labels) == list(CLASS_LABELS) and sum(msg.class_probability) == pytest.approx(1.0)
 
 
 @pytest.fixture(scope="module")
