@@ -65,7 +65,8 @@ MONITOR = "monitor"
 MACHINE_MONITOR, RESIDUAL_MONITOR = "machine_monitor", "residual_monitor"  # with --machine-pairs (docs/sync.md)
 MONITORING = (MONITOR, MACHINE_MONITOR, RESIDUAL_MONITOR, "dashboard")  # started before the stages, stopped after
 DASHBOARD_READY = "dashboard_ready.json"
-ESTIMATOR = "load_estimator"  # up --estimator: started before the stages, stopped after them
+ESTIMATOR = "load_estimator"  # up --estimator: started (and waited for) before the stages, stopped after them
+ESTIMATOR_READY = "load_estimator_ready.json"
 READY_FILE = ".recorder_ready"  # written by the recorder node into its out_dir
 RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"  # marks every process of one bring-up (tests look for it in /proc)
 FASTDDS_XML = "fastdds_twin.xml"
@@ -485,8 +486,8 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
             sup.wait_recorder(bag_dir)
     if options.dashboard:
         _start_monitoring(sup, options)
-    if options.estimator:  # builds its model (~10 s) while the stages start; it subscribes after that
-        sup.start(ESTIMATOR, [])
+    if options.estimator:
+        _start_estimator(sup, options)
     if options.machine_emulator is not None:
         start_machine(sup, options, shipped_file(PARAMS_YAML))
     elif options.follow:
@@ -495,6 +496,20 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
         sup.start(name, [])
     if options.record_dir is not None:
         sup.wait_recorder(Path(options.record_dir) / "bag")
+
+
+def _start_estimator(sup: Supervisor, options: BringupOptions) -> None:
+    """The load_estimator, waited for until it has built its model and subscribed (its ready file; ~10 s), so
+    that it sees the whole run; RuntimeError if it exits or is not ready within ready_timeout."""
+    ready = sup.log_dir / ESTIMATOR_READY
+    node = sup.start(ESTIMATOR, ["-p", f"ready_file:={ready}"])
+    deadline = time.monotonic() + options.ready_timeout
+    while not ready.exists():
+        if node.proc.poll() is not None:
+            raise RuntimeError(f"{ESTIMATOR} exited with code {node.proc.returncode}: {node.tail(3)}")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{ESTIMATOR} not subscribed after {options.ready_timeout:g} s")
+        time.sleep(0.05)
 
 
 def _start_monitoring(sup: Supervisor, options: BringupOptions) -> None:

@@ -71,6 +71,7 @@ ESTIMATOR_PARAMS: dict[str, tuple[Any, str]] = {
                                 "deterministic message boundaries)"),
     "rock_tables": ("", "rock likelihood tables (rock_scenario table; '': the packaged ones, 'off': no rock "
                         "estimate)"),
+    "ready_file": ("", "written once the model is built and the input subscribed (up --estimator waits for it)"),
 }
 
 
@@ -160,6 +161,10 @@ class LoadEstimatorNode(Node):
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else QoSProfile(
             depth=64, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
         self.create_subscription(AccelerationBlock, ACCELERATION, self._on_acceleration, in_qos)
+        if self.values["ready_file"]:
+            ready = Path(str(self.values["ready_file"]))
+            ready.parent.mkdir(parents=True, exist_ok=True)
+            ready.write_text(json.dumps({"node": self.get_name(), "subscribed": self.resolve_topic_name(ACCELERATION)}))
         self.counts = {ESTIMATED_LOAD: 0, ESTIMATED_WRENCH: 0, ESTIMATED_BEARING_LOAD: 0, BEARING_LIFE: 0,
                        ROCK_ESTIMATE: 0}
         self.blocks = 0
