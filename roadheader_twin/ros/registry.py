@@ -124,8 +124,10 @@ NODES: tuple[NodeEntry, ...] = (
     NodeEntry(
         "load_estimator",
         "tool",
-        "AccelerationBlock -> LoadEstimate, WrenchStamped, BearingLoadEstimate, BearingLife",
-        _names("channels lag_samples noise_fraction life_period_s reliable_input background_tuning"),
+        "AccelerationBlock (+ operating_point/applied) -> LoadEstimate, WrenchStamped, BearingLoadEstimate, "
+        "BearingLife, RockEstimate",
+        _names("channels lag_samples noise_fraction life_period_s reliable_input background_tuning rock_tables "
+               "ready_file"),
     ),
 )
 
