@@ -65,6 +65,8 @@ MONITOR = "monitor"
 MACHINE_MONITOR, RESIDUAL_MONITOR = "machine_monitor", "residual_monitor"  # with --machine-pairs (docs/sync.md)
 MONITORING = (MONITOR, MACHINE_MONITOR, RESIDUAL_MONITOR, "dashboard")  # started before the stages, stopped after
 DASHBOARD_READY = "dashboard_ready.json"
+ESTIMATOR = "load_estimator"  # up --estimator: started (and waited for) before the stages, stopped after them
+ESTIMATOR_READY = "load_estimator_ready.json"
 READY_FILE = ".recorder_ready"  # written by the recorder node into its out_dir
 RUN_ID_ENV = "ROADHEADER_TWIN_RUN_ID"  # marks every process of one bring-up (tests look for it in /proc)
 FASTDDS_XML = "fastdds_twin.xml"
@@ -484,6 +486,8 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
             sup.wait_recorder(bag_dir)
     if options.dashboard:
         _start_monitoring(sup, options)
+    if options.estimator:
+        _start_estimator(sup, options)
     if options.machine_emulator is not None:
         start_machine(sup, options, shipped_file(PARAMS_YAML))
     elif options.follow:
@@ -492,6 +496,20 @@ def _start_all(sup: Supervisor, options: BringupOptions, log_dir: Path) -> None:
         sup.start(name, [])
     if options.record_dir is not None:
         sup.wait_recorder(Path(options.record_dir) / "bag")
+
+
+def _start_estimator(sup: Supervisor, options: BringupOptions) -> None:
+    """The load_estimator, waited for until it has built its model and subscribed (its ready file; ~10 s), so
+    that it sees the whole run; RuntimeError if it exits or is not ready within ready_timeout."""
+    ready = sup.log_dir / ESTIMATOR_READY
+    node = sup.start(ESTIMATOR, ["-p", f"ready_file:={ready}"])
+    deadline = time.monotonic() + options.ready_timeout
+    while not ready.exists():
+        if node.proc.poll() is not None:
+            raise RuntimeError(f"{ESTIMATOR} exited with code {node.proc.returncode}: {node.tail(3)}")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{ESTIMATOR} not subscribed after {options.ready_timeout:g} s")
+        time.sleep(0.05)
 
 
 def _start_monitoring(sup: Supervisor, options: BringupOptions) -> None:
@@ -537,6 +555,7 @@ def _shutdown(sup: Supervisor, options: BringupOptions, report: RunReport) -> No
         sup.wait(PRODUCERS, options.drain_timeout if not report.failures else 2.0)
     sup.stop(tuple(reversed(PRODUCERS)))
     sup.stop(MACHINE_NODES)  # up --machine-emulator: the machine and the follower after the twin
+    sup.stop((ESTIMATOR,))  # up --estimator: SIGINT writes its summary
     sup.stop(MONITORING)  # running until stopped (SIGINT: last diagnostics, summary)
     # the recorder drains: up to 4 s for the producers to go, then its readers' backlog (long on a busy machine)
     sup.stop((RECORDER,), grace=RECORDER_GRACE_S)
