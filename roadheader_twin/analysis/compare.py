@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from roadheader_twin.analysis.condition import RunCondition
+from roadheader_twin.analysis.envelope import analyse_envelope, envelope_lines
 from roadheader_twin.analysis.peaks import Peak, candidate_lines, find_psd_peaks, label_frequency, match_peaks
 from roadheader_twin.analysis.poincare import PhaseSection, phase_section
 from roadheader_twin.analysis.reference import Reference, parse_reference_spec
@@ -89,18 +90,22 @@ def compare(
     lowpass_hz: float | None = DEFAULT_LOWPASS_HZ,
     psd_options: Mapping[str, Any] | None = None,
     max_peaks: int = 12,
+    envelope: bool = True,
 ) -> ComparisonResult:
     """Compare twin channels with `reference` for a run in `condition` (f_r, f_m, bearings, modes).
 
     With condition.mesh_reaches_lateral False (the twin run with eps_h = 0, MODEL.md section 3) the mesh lines
     f_m +- k f_r stay out of the labels of the twin's lateral channels, which that model cannot excite;
-    measured spectra keep every line. psd_options: keyword arguments of spectra.welch_psd."""
+    measured spectra keep every line. psd_options: keyword arguments of spectra.welch_psd. `envelope`: the
+    envelope analysis of every twin channel (kurtogram band, squared-envelope spectrum, BPFO/BPFI±f_r/BSF/FTF
+    levels of both bearings: analysis.envelope, docs/faults.md)."""
     if not twin:
         raise ValueError("no twin channels to compare")
     opts = dict(psd_options or {})
     lines = candidate_lines(condition)
     lateral_lines = lines if condition.mesh_reaches_lateral else candidate_lines(condition, mesh=False)
-    comparisons, stats_rows, peak_rows = [], [], []
+    comparisons, stats_rows, peak_rows, envelope_rows = [], [], [], []
+    defect_lines = envelope_lines(condition.bearings, condition.rotation_hz)
     for ch in twin:
         rc = reference.channels.get(ch.name)
         spec = welch_psd(ch, **opts)
@@ -118,7 +123,12 @@ def compare(
             rpeaks = find_psd_peaks(ref_spec, lines=lines, max_peaks=max_peaks, tolerance_hz=tol)
         else:
             rpeaks = []
-        comparisons.append(ChannelComparison(ch, spec, tpeaks, rc.channel if rc else None, ref_spec, rpeaks))
+        analysis = analyse_envelope(ch.data, ch.sample_rate, defect_lines) if envelope else None
+        if analysis is not None:
+            envelope_rows.append({"channel": ch.name, "unit": f"({ch.unit})^2", **analysis.as_dict()})
+        comparisons.append(
+            ChannelComparison(ch, spec, tpeaks, rc.channel if rc else None, ref_spec, rpeaks, analysis)
+        )
         tstats = channel_stats(ch)
         rstats = rc.stats if rc else None
         stats_rows.append({
@@ -161,6 +171,10 @@ def compare(
             "db_reference": db_reference_text(),
             "peaks": "find_peaks, prominence >= 3 dB on 10*log10(PSD), 0.3-300 Hz, ranked by level (A-N8); "
                      "a mode matches within its load band +- zeta*f",
+            "envelope": "fast kurtogram (Antoni 2007, 1/3-binary tree, ideal FFT bands) picks the band of highest "
+                        "spectral kurtosis >= 3x the highest line wide and above it; Welch squared-envelope "
+                        "spectrum (Hann, 0.25 Hz, 50 % overlap, amplitude-scaled, unit^2); a line's level is its "
+                        "peak within one bin over the median within +-5 Hz, dB",
             "natural_frequencies": [
                 {"frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio, "label": m.label,
                  "window_hz": list(m.window_hz)} for m in condition.modes
@@ -168,6 +182,7 @@ def compare(
         },
         "stats": stats_rows,
         "peaks": peak_rows,
+        "envelope": envelope_rows,
         "poincare": [{"state": n, "n_points": int(s.tk.size), "spread": s.spread()} for n, s in sections],
     }
     return ComparisonResult(_json_clean(summary), tuple(comparisons), tuple(sections))
@@ -182,10 +197,11 @@ def run_compare(
     mapping: Mapping[str, str | tuple[str, str]] | None = None,
     lowpass_hz: float | None = DEFAULT_LOWPASS_HZ,
     psd_options: Mapping[str, Any] | None = None,
+    envelope: bool = True,
 ) -> ComparisonResult:
     """compare() against reference_spec "paper", "paper:<case>" or a measurement file; `mapping` pairs twin
     channel names with measured channel names or (point, direction)."""
     names = [(c.name, c.point, c.direction) for c in twin_channels]
     reference = parse_reference_spec(reference_spec, names, mapping)
     return compare(twin_channels, reference, condition, state_channels=state_channels, lowpass_hz=lowpass_hz,
-                   psd_options=psd_options)
+                   psd_options=psd_options, envelope=envelope)

@@ -7,8 +7,10 @@ frequency, so the *envelope* of the resonance band carries that frequency even w
 * Band-pass + Hilbert in one step (`band_envelope`): the record (linear trend removed) is Fourier transformed
   once, the bins of the band [lo, hi) are kept, doubled (one-sided -> analytic) and moved to base band, and a
   short inverse FFT gives the complex envelope c(t) at a reduced rate. |c(t)| is the Hilbert envelope of the
-  zero-phase ideal band-pass of x (|c| is unchanged by the shift to base band). The filter is circular: the
-  record is taken as one period (the trend removal keeps the wrap-around jump small).
+  zero-phase ideal band-pass of x (|c| is unchanged by the shift to base band). The filter is circular, so the
+  record (mean removed) is followed by its mirror image first: a jump where the record wraps round would be
+  one huge impulse in every band. The envelope's first and last 1.5 % (the filter's ringing at the remaining
+  kink) are left out.
 * Envelope spectrum (`envelope_spectrum`): the Welch-averaged spectrum of the *squared* envelope |c|^2, mean
   removed, Hann window, 50 % overlap, amplitude-correct scaling: a line A cos(2 pi f t) in |c|^2 shows with
   peak A (in unit^2), bin-centred. The squared envelope is the one Randall & Antoni (2011, "Rolling element
@@ -53,6 +55,7 @@ DEFAULT_OVERLAP = 0.5
 DEFAULT_FLOOR_HALF_WIDTH_HZ = 5.0  # Hz, the median of the envelope spectrum is taken within +-this of a line
 MIN_BAND_SAMPLES = 32  # the finest kurtogram band keeps at least this many envelope samples
 MAX_LEVELS = 8  # default depth of the kurtogram (finest band: fs / 512)
+TRIM_FRACTION = 0.015  # of the envelope, left out at each end: the band filter's ringing at the wrap-round kink
 
 
 class EnvelopeSpectrum(NamedTuple):
@@ -71,9 +74,25 @@ def _check_record(x: FloatArray, fs: float) -> None:
         raise ValueError("the record holds NaN or infinite samples")
 
 
+def _fast_record(x: FloatArray) -> FloatArray:
+    """The record shortened (by well under 1 %) to the longest N whose 2N is a fast FFT length."""
+    n = sp_fft.prev_fast_len(2 * x.size, real=True) // 2
+    return x[:n] if n >= 0.99 * x.size else x
+
+
 def _spectrum(x: FloatArray) -> ComplexArray:
-    """rfft of the record with its least-squares line removed (keeps the circular filter's wrap jump small)."""
-    return np.asarray(sp_fft.rfft(signal.detrend(x, type="linear")), dtype=np.complex128)
+    """rfft (2N bins) of the record, mean removed, followed by its mirror image: the periodic extension the
+    circular filter sees is then continuous where the record wraps round (no jump, only a kink)."""
+    centred = x - np.mean(x)
+    return np.asarray(sp_fft.rfft(np.concatenate([centred, centred[::-1]])), dtype=np.complex128)
+
+
+def _interior(c: ComplexArray) -> ComplexArray:
+    """The envelope over the record itself (the first half: the second is the mirror image) without its ends
+    (TRIM_FRACTION of the record each side)."""
+    half = c[: c.size // 2]
+    cut = math.ceil(TRIM_FRACTION * half.size)
+    return half[cut: half.size - cut] if half.size > 2 * cut + 8 else half
 
 
 def _bins(n: int, fs: float, band_hz: tuple[float, float]) -> tuple[int, int]:
@@ -110,13 +129,15 @@ def _baseband(spec: ComplexArray, n: int, k_lo: int, k_hi: int, oversample: int)
 def band_envelope(x: FloatArray, fs: float, band_hz: tuple[float, float]) -> tuple[ComplexArray, float]:
     """Complex envelope c(t) of x band-passed to [lo, hi) Hz (zero phase, ideal) and its sample rate in Hz.
 
-    |c| is the Hilbert envelope of the band (unit of x); the rate is >= 2 x the bandwidth, enough for |c|^2."""
+    |c| is the Hilbert envelope of the band (unit of x); the rate is >= 2 x the bandwidth, enough for |c|^2.
+    The first and last TRIM_FRACTION of the record (the filter's ringing at the wrap-round) are left out."""
     data = np.asarray(x, dtype=np.float64)
     _check_record(data, fs)
+    data = _fast_record(data)
     n = data.size
-    k_lo, k_hi = _bins(n, fs, band_hz)
-    c = _baseband(_spectrum(data), n, k_lo, k_hi, 2)
-    return c, c.size * fs / n
+    k_lo, k_hi = _bins(2 * n, fs, band_hz)
+    c = _baseband(_spectrum(data), 2 * n, k_lo, k_hi, 2)
+    return _interior(c), c.size * fs / (2 * n)
 
 
 def envelope_spectrum(
@@ -133,6 +154,18 @@ def envelope_spectrum(
     Segments of 1/resolution_hz s (the whole record if shorter), Hann window, `overlap`, mean removed per
     segment; amplitude = sqrt(2 P) with P scipy's "spectrum" scaling, so a bin-centred line of the squared
     envelope shows its peak amplitude (unit^2). Frequencies up to the bandwidth (or `max_freq_hz`)."""
+    return _squared_envelope_welch(x, fs, band_hz, resolution_hz, overlap, max_freq_hz)[0]
+
+
+def _squared_envelope_welch(
+    x: FloatArray,
+    fs: float,
+    band_hz: tuple[float, float],
+    resolution_hz: float,
+    overlap: float,
+    max_freq_hz: float | None,
+) -> tuple[EnvelopeSpectrum, int]:
+    """`envelope_spectrum` and the number of Welch averages behind it."""
     if not (math.isfinite(resolution_hz) and resolution_hz > 0):
         raise ValueError(f"resolution {resolution_hz:g} Hz: expected a finite number > 0")
     if not 0.0 <= overlap < 1.0:
@@ -148,7 +181,8 @@ def envelope_spectrum(
     amplitude[0] = 0.0  # the mean was removed
     top = band_hz[1] - band_hz[0] if max_freq_hz is None else max_freq_hz
     keep = np.asarray(freq, dtype=np.float64) <= top + 1e-9
-    return EnvelopeSpectrum(np.asarray(freq, dtype=np.float64)[keep], amplitude[keep])
+    spectrum = EnvelopeSpectrum(np.asarray(freq, dtype=np.float64)[keep], amplitude[keep])
+    return spectrum, welch_segments(squared.size, nperseg, overlap)
 
 
 def welch_segments(n_samples: int, nperseg: int, overlap: float = DEFAULT_OVERLAP) -> int:
@@ -249,12 +283,14 @@ def fast_kurtogram(x: FloatArray, fs: float, n_levels: int | None = None) -> Kur
         raise ValueError(
             f"kurtogram of {depth} levels needs >= {MIN_BAND_SAMPLES * 2 ** (depth + 1)} samples, got {n}"
         )
+    data = _fast_record(data)
+    n = data.size
     spec = _spectrum(data)
-    n_bins = n // 2 + 1
+    n_bins = spec.size
     levels, bands, values = [], [], []
     for level, n_band in kurtogram_levels(depth):
         edges = np.round(np.linspace(0, n_bins, n_band + 1)).astype(int)
-        kurt = np.array([spectral_kurtosis(_baseband(spec, n, int(a), int(b), 1))
+        kurt = np.array([spectral_kurtosis(_interior(_baseband(spec, 2 * n, int(a), int(b), 1)))
                          for a, b in itertools.pairwise(edges.tolist())])
         levels.append(level)
         bands.append(n_band)
@@ -385,3 +421,73 @@ def line_levels(
         level = line_level(f, a, ln.frequency_hz, tol, floor_half_width_hz=floor_half_width_hz)
         out.append(LineLevel(ln, peak, level))
     return tuple(out)
+
+
+# ------------------------------------------------------------------------------------------------- one channel
+
+BAND_LINE_FACTOR = 3.0  # the demodulated band is at least 3 x the highest line wide (its 3rd harmonic fits)
+
+
+@dataclass(frozen=True)
+class EnvelopeAnalysis:
+    """A channel's envelope analysis: the kurtogram, the band it chose (or the one given), the squared-envelope
+    spectrum of that band, its Welch averages and the levels of the defect lines."""
+
+    kurtogram: Kurtogram | None
+    band: BestBand
+    spectrum: EnvelopeSpectrum
+    averages: int
+    levels: tuple[LineLevel, ...]
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain data for stats.json: band (Hz), level, kurtosis, resolution, averages, line levels (dB)."""
+        f = self.spectrum.freq_hz
+        return {
+            "band_hz": list(self.band.band_hz),
+            "centre_hz": self.band.centre_hz,
+            "bandwidth_hz": self.band.bandwidth_hz,
+            "kurtogram_level": self.band.level,
+            "kurtosis": self.band.kurtosis,
+            "resolution_hz": float(f[1] - f[0]) if f.size > 1 else math.nan,
+            "averages": self.averages,
+            "lines": [
+                {"label": lv.line.label, "bearing": lv.line.bearing, "kind": lv.line.kind,
+                 "frequency_hz": lv.line.frequency_hz, "amplitude": lv.amplitude, "level_db": lv.level_db}
+                for lv in self.levels
+            ],
+        }
+
+
+def choose_band(kurtogram: Kurtogram, lines: Sequence[EnvelopeLine]) -> BestBand:
+    """The kurtogram's best band at least BAND_LINE_FACTOR x the highest line wide and starting above it."""
+    top = max((ln.frequency_hz for ln in lines), default=0.0)
+    return kurtogram.best(min_bandwidth_hz=BAND_LINE_FACTOR * top, min_hz=top)
+
+
+def analyse_envelope(
+    x: FloatArray,
+    fs: float,
+    lines: Sequence[EnvelopeLine],
+    *,
+    band_hz: tuple[float, float] | None = None,
+    n_levels: int | None = None,
+    resolution_hz: float = DEFAULT_RESOLUTION_HZ,
+    floor_half_width_hz: float | None = DEFAULT_FLOOR_HALF_WIDTH_HZ,
+) -> EnvelopeAnalysis:
+    """Kurtogram -> band (`choose_band`, or `band_hz` as given: no kurtogram) -> squared-envelope spectrum
+    -> levels of `lines` (one-bin tolerance). The kurtogram's depth is clipped to what the record allows."""
+    data = np.asarray(x, dtype=np.float64)
+    kurtogram: Kurtogram | None = None
+    if band_hz is None:
+        depth = default_levels(data.size) if n_levels is None else n_levels
+        while depth > 0 and (data.size // 2) // 2**depth < MIN_BAND_SAMPLES:
+            depth -= 1
+        kurtogram = fast_kurtogram(data, fs, depth)
+        band = choose_band(kurtogram, lines)
+    else:
+        band = BestBand((band_hz[0] + band_hz[1]) / 2.0, band_hz[1] - band_hz[0], math.nan, math.nan)
+    spectrum, averages = _squared_envelope_welch(data, fs, band.band_hz, resolution_hz, DEFAULT_OVERLAP, None)
+    f = spectrum.freq_hz
+    df = float(f[1] - f[0]) if f.size > 1 else 0.0
+    levels = line_levels(spectrum, lines, tol_hz=df, floor_half_width_hz=floor_half_width_hz)
+    return EnvelopeAnalysis(kurtogram, band, spectrum, averages, levels)

@@ -22,6 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Rectangle
 
 from roadheader_twin.analysis.peaks import UNLABELLED
 from roadheader_twin.analysis.poincare import PhaseSection
@@ -122,6 +123,47 @@ def plot_phase(name: str, sec: PhaseSection, path: Path) -> str:
     return _save(fig, path)
 
 
+ENVELOPE_SPAN = 1.25  # the envelope plot runs to 1.25 x the highest defect line
+
+
+def plot_envelope(cmp: ChannelComparison, path: Path) -> str:
+    """Fast kurtogram with the chosen band (left) and the squared-envelope spectrum of that band with the
+    BPFO / BPFI ± f_r / BSF / FTF lines of both bearings labelled (right)."""
+    env = cmp.envelope
+    assert env is not None
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [1, 1.6]})
+    lo, hi = env.band.band_hz
+    if env.kurtogram is not None:
+        k = env.kurtogram
+        a1.imshow(k.image(), aspect="auto", origin="upper", cmap="viridis", interpolation="nearest",
+                  extent=(0.0, k.sample_rate / 2.0, len(k.levels) - 0.5, -0.5))
+        a1.set_yticks(range(len(k.levels)), [f"{lv:.1f}" for lv in k.levels], fontsize=6)
+        a1.add_patch(Rectangle((lo, k.levels.index(env.band.level) - 0.5), hi - lo, 1.0, fill=False,
+                                   color="r", lw=1.2))
+        a1.set_ylabel("level")
+    a1.set_title(f"kurtogram: band {lo:.0f}-{hi:.0f} Hz, K = {env.band.kurtosis:.2f}", fontsize=9)
+    a1.set_xlabel("frequency [Hz]")
+    f, amp = env.spectrum
+    top = max((lv.line.frequency_hz for lv in env.levels), default=f[-1] / ENVELOPE_SPAN) * ENVELOPE_SPAN
+    sel = (f > 0) & (f <= top)
+    a2.plot(f[sel], amp[sel], lw=0.7, color="C0")
+    styles = {"b1": "C1", "b2": "C2"}
+    for lv in env.levels:
+        colour = styles.get(lv.line.bearing, "C3")
+        dashed = "f_r" in lv.line.kind or lv.line.kind == "FTF"
+        a2.axvline(lv.line.frequency_hz, color=colour, lw=0.6, ls=":" if dashed else "--", alpha=0.8)
+        a2.annotate(f"{lv.line.label} {lv.level_db:+.1f} dB" if np.isfinite(lv.level_db) else lv.line.label,
+                    (lv.line.frequency_hz, 1.0), xycoords=("data", "axes fraction"), rotation=90, fontsize=5,
+                    va="top", ha="right", color=colour)
+    a2.set_xlim(0.0, top)
+    a2.set_xlabel("envelope frequency [Hz]")
+    a2.set_ylabel(f"squared envelope [{cmp.twin.unit}]^2", fontsize=8)
+    a2.set_title(f"envelope spectrum {cmp.twin.name} (Δf = {f[1] - f[0]:.3g} Hz, {env.averages} averages)",
+                 fontsize=9)
+    a2.grid(alpha=0.3)
+    return _save(fig, path)
+
+
 def write_figures(
     comparisons: Sequence[ChannelComparison], sections: Sequence[tuple[str, PhaseSection]], out: Path
 ) -> dict[str, str]:
@@ -130,6 +172,8 @@ def write_figures(
     for c in comparisons:
         figs[f"time:{c.twin.name}"] = plot_time(c, out / f"time_{_slug(c.twin.name)}.png")
         figs[f"psd:{c.twin.name}"] = plot_psd(c, out / f"psd_{_slug(c.twin.name)}.png")
+        if c.envelope is not None:
+            figs[f"envelope:{c.twin.name}"] = plot_envelope(c, out / f"envelope_{_slug(c.twin.name)}.png")
     for name, sec in sections:
         figs[f"phase:{name}"] = plot_phase(name, sec, out / f"phase_{_slug(name)}.png")
     return figs
@@ -201,6 +245,24 @@ def _peak_tables(row: dict[str, Any]) -> str:
                   f'<table id="twin-peaks-{_slug(row["channel"])}">{thead}{tbody}</table>')
 
 
+def _envelope_table(row: dict[str, Any]) -> str:
+    """One channel's defect lines: label, frequency, peak amplitude, level above the median (dB)."""
+    ch = html.escape(row["channel"])
+    lo, hi = row["band_hz"]
+    head = "<tr><th>line</th><th>f [Hz]</th><th>amplitude</th><th>level [dB]</th></tr>"
+    body = "".join(
+        "<tr>" + "".join([
+            _cell(ln["label"], cls="t"), _cell(fmt_hz(ln["frequency_hz"]), "frequency_hz"),
+            _cell(fmt_stat(ln["amplitude"]), "amplitude"), _cell(fmt_db(ln["level_db"]), "level_db"),
+        ]) + "</tr>"
+        for ln in row["lines"]
+    )
+    return (f"<h3>{ch}: band {fmt_hz(lo)}-{fmt_hz(hi)} Hz (kurtogram level {fmt_stat(row['kurtogram_level'])}, "
+            f"K = {fmt_stat(row['kurtosis'])}), Δf = {fmt_hz(row['resolution_hz'])} Hz, {row['averages']} averages,"
+            f" amplitude in {html.escape(row['unit'])}</h3>"
+            f'<table id="envelope-{_slug(row["channel"])}">{head}{body}</table>')
+
+
 def _img(out: Path, name: str, alt: str) -> str:
     data = base64.b64encode((out / name).read_bytes()).decode("ascii")
     return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"><figcaption>' \
@@ -259,6 +321,11 @@ def write_html(result: dict[str, Any], out: Path) -> Path:
     parts += _imgs(out, figs, "time", "time history")
     parts.append(f"<h2>Power spectral densities ({html.escape(conv['db_reference'])})</h2>")
     parts += _imgs(out, figs, "psd", "PSD")
+    if result.get("envelope"):
+        parts.append("<h2>Envelope spectra: bearing defect lines</h2>"
+                     f'<div class="note">{html.escape(conv["envelope"])}.</div>')
+        parts += [_envelope_table(row) for row in result["envelope"]]
+        parts += _imgs(out, figs, "envelope", "kurtogram and envelope spectrum")
     if result["poincare"]:
         rows = "".join(f"<tr>{_cell(p['state'], cls='t')}{_cell(str(p['n_points']), 'n_points')}"
                        f"{_cell(fmt_stat(p['spread']), 'spread')}</tr>" for p in result["poincare"])

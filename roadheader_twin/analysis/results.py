@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from roadheader_twin.analysis.envelope import EnvelopeAnalysis
 from roadheader_twin.analysis.peaks import Peak
 from roadheader_twin.analysis.poincare import PhaseSection
 from roadheader_twin.core.channels import Channel, Spectrum
@@ -20,6 +21,7 @@ class ChannelComparison:
     ref_channel: Channel | None
     ref_spectrum: Spectrum | None
     ref_peaks: list[Peak]
+    envelope: EnvelopeAnalysis | None = None  # kurtogram band, squared-envelope spectrum, defect-line levels
 
 
 @dataclass(frozen=True)

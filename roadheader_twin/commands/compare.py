@@ -67,7 +67,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     check_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))  # before reading; created once the data holds
     run = load_twin_channels(args.src)
     mapping = check_map(args.map, run.channels)
-    result = run_compare(run.channels, run.states or None, args.reference, run.condition, mapping=mapping or None)
+    result = run_compare(run.channels, run.states or None, args.reference, run.condition, mapping=mapping or None,
+                         envelope=not args.no_envelope)
     out = prepare_out_dir(args.out, outputs=(REPORT_HTML, STATS_JSON))
     write_report(result, out)
     first, condition = run.channels[0], run.condition
@@ -125,6 +126,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         metavar="TWIN=MEASURED",
         help="pair a twin channel with a measured channel or spectrum by name (repeatable); default: by point "
         "and direction",
+    )
+    compare.add_argument(
+        "--no-envelope",
+        action="store_true",
+        help="skip the envelope analysis (kurtogram, envelope spectra, bearing defect-line levels)",
     )
     compare.set_defaults(handler=cmd_compare)
 

@@ -13,10 +13,11 @@ from typing import Any
 import numpy as np
 import pytest
 from scipy import signal
-from synthetic import FR_55RPM, sines
+from synthetic import FR_55RPM, ringing, sines
 
 from roadheader_twin.analysis.compare import run_compare
 from roadheader_twin.analysis.condition import RunCondition
+from roadheader_twin.analysis.envelope import envelope_lines
 from roadheader_twin.analysis.reference import load_paper_reference
 from roadheader_twin.analysis.report import write_report
 from roadheader_twin.core.channels import Channel
@@ -103,7 +104,7 @@ def test_report_is_self_contained_with_every_plot_embedded(
     assert rep.external == []
     pngs = sorted(p.name for p in out.glob("*.png"))
     assert sorted(result["figures"].values()) == pngs
-    assert len(pngs) == 3 * 2 + 1  # time + PSD per twin channel, one phase portrait
+    assert len(pngs) == 3 * 3 + 1  # time + PSD + envelope per twin channel, one phase portrait
     assert len(rep.images) == len(pngs)
     for src in rep.images:
         assert src.startswith("data:image/png;base64,")
@@ -121,7 +122,7 @@ def test_report_is_self_contained_with_every_plot_embedded(
 def test_every_table_is_present(paper_run: tuple[Path, dict[str, Any], _Report]) -> None:
     _, _, rep = paper_run
     expected = {"condition-table", "stats-table", "poincare-table", "peaks-head_ax", "peaks-head_ay"}
-    expected |= {f"twin-peaks-{c}" for c in ("head_ax", "head_ay", "spindle2_ax")}
+    expected |= {f"{t}-{c}" for c in ("head_ax", "head_ay", "spindle2_ax") for t in ("twin-peaks", "envelope")}
     assert expected <= set(rep.tables)
 
 
@@ -254,3 +255,34 @@ def test_mesh_lines_stay_out_of_lateral_labels_when_the_model_cannot_excite_them
         labels[reaches] = {row["channel"]: row["twin"][0]["label"] for row in result.summary["peaks"]}
     assert labels[True]["head.ax"] == "f_m+2·f_r" and labels[True]["head.alpha"] == "f_m+2·f_r"
     assert labels[False]["head.ax"] == "unlabelled" and labels[False]["head.alpha"] == "f_m+2·f_r"
+
+
+def test_envelope_tables_equal_stats_json(paper_run: tuple[Path, dict[str, Any], _Report]) -> None:
+    out, _, rep = paper_run
+    on_disk = json.loads((out / "stats.json").read_text(encoding="utf-8"))
+    assert [r["channel"] for r in on_disk["envelope"]] == ["head.ax", "head.ay", "spindle2.ax"]
+    for js in on_disk["envelope"]:
+        rows = [r for r in rep.tables[f"envelope-{js['channel'].replace('.', '_')}"] if r]
+        assert len(rows) == len(js["lines"]) == 2 * 6  # BPFO, BPFI, BPFI ± f_r, BSF, FTF of b1 and b2
+        for row, line in zip(rows, js["lines"], strict=True):
+            cells = dict(row[1:])
+            assert float(cells["frequency_hz"]) == pytest.approx(line["frequency_hz"], abs=HZ_ABS)
+            if line["level_db"] is not None:
+                assert float(cells["level_db"]) == pytest.approx(line["level_db"], abs=DB_ABS)
+
+
+def test_envelope_of_a_struck_resonance_names_the_bpfo_of_b2(tmp_path: Path) -> None:
+    """spindle2.ax = a 3 kHz mode struck at BPFO b2 under noise, 25.6 kHz: the report's kurtogram band holds
+    3 kHz and the BPFO b2 line stands highest, > 20 dB over the floor; --no-envelope leaves it all out."""
+    bpfo_b2 = next(ln.frequency_hz for ln in envelope_lines(FP6.bearings, FP6.rotation_hz) if ln.label == "BPFO b2")
+    data = ringing(bpfo_b2, fn=3000.0, noise_std=0.5, seed=4)
+    channel = Channel("spindle2.ax", "spindle2", "+X", "m/s^2", 25_600.0, 0.0, data)
+    result = write_report(run_compare([channel], None, "paper", FP6), tmp_path / "on")
+    (row,) = result["envelope"]
+    lo, hi = row["band_hz"]
+    assert lo <= 3000.0 <= hi
+    best = max(row["lines"], key=lambda ln: ln["level_db"])
+    assert best["label"] == "BPFO b2" and best["level_db"] > 20.0
+    assert "envelope:spindle2.ax" in result["figures"]
+    off = write_report(run_compare([channel], None, "paper", FP6, envelope=False), tmp_path / "off")
+    assert off["envelope"] == [] and not any(k.startswith("envelope:") for k in off["figures"])

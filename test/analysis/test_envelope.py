@@ -9,42 +9,16 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 from scipy import signal, stats
+from synthetic import ringing
 
 from roadheader_twin.analysis import envelope as ev
 from roadheader_twin.core.config import load_config
 from roadheader_twin.core.model import signatures
 
-FS = 25_600.0  # Hz, a SCADAS rate
-FN, ZETA = 3000.0, 0.02  # the mode: 3 kHz, 2 % damping (half-power bandwidth 2 zeta f = 120 Hz)
+FS = 25_600.0  # Hz, a SCADAS rate (synthetic.ringing's default)
+FN, ZETA = 3000.0, 0.02  # the mode of synthetic.ringing: 3 kHz, 2 % damping (half-power bandwidth 120 Hz)
 BAND = (2000.0, 4000.0)  # Hz, +-1 kHz about the mode
 RES = ev.DEFAULT_RESOLUTION_HZ
-
-
-def ringing(
-    rate_hz: float,
-    *,
-    duration_s: float = 20.0,
-    fn: float = FN,
-    zeta: float = ZETA,
-    noise_std: float = 0.0,
-    seed: int = 0,
-    amplitude_of_time: object = None,
-) -> np.ndarray:
-    """x(t) = sum_n a_n h(t - t_n): unit impulses every 1/rate_hz s (rounded to the sample) through a single
-    mode h(t) = exp(-sigma t) sin(omega_d t), sigma = zeta omega_n (envelope 1 at each strike), plus white
-    Gaussian noise of std `noise_std`. `amplitude_of_time(t) -> a_n` modulates the strikes."""
-    n = round(FS * duration_s)
-    strikes = np.round(np.arange(0.0, duration_s, 1.0 / rate_hz) * FS).astype(int)
-    strikes = strikes[strikes < n]
-    train = np.zeros(n)
-    train[strikes] = 1.0 if amplitude_of_time is None else amplitude_of_time(strikes / FS)  # type: ignore[operator]
-    sigma = zeta * 2.0 * math.pi * fn
-    th = np.arange(int(16.0 / sigma * FS)) / FS
-    h = np.exp(-sigma * th) * np.sin(2.0 * math.pi * fn * math.sqrt(1.0 - zeta**2) * th)
-    x = signal.fftconvolve(train, h)[:n]
-    if noise_std:
-        x = x + np.random.default_rng(seed).normal(0.0, noise_std, n)
-    return np.asarray(x)
 
 
 def welch_dof(x: np.ndarray, band: tuple[float, float]) -> int:
