@@ -174,7 +174,7 @@ def compare(
             "envelope": "fast kurtogram (Antoni 2007, 1/3-binary tree, ideal FFT bands) picks the band of highest "
                         "spectral kurtosis >= 3x the highest line wide and above it; Welch squared-envelope "
                         "spectrum (Hann, 0.25 Hz, 50 % overlap, amplitude-scaled, unit^2); a line's level is its "
-                        "peak within one bin over the median within +-5 Hz, dB",
+                        "amplitude at the nearest bin over the median within +-5 Hz, dB",
             "natural_frequencies": [
                 {"frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio, "label": m.label,
                  "window_hz": list(m.window_hz)} for m in condition.modes

@@ -9,8 +9,8 @@ frequency, so the *envelope* of the resonance band carries that frequency even w
   short inverse FFT gives the complex envelope c(t) at a reduced rate. |c(t)| is the Hilbert envelope of the
   zero-phase ideal band-pass of x (|c| is unchanged by the shift to base band). The filter is circular, so the
   record (mean removed) is followed by its mirror image first: a jump where the record wraps round would be
-  one huge impulse in every band. The envelope's first and last 1.5 % (the filter's ringing at the remaining
-  kink) are left out.
+  one huge impulse in every band. For the kurtosis the envelope's first and last 1.5 % (the filter's ringing at
+  the remaining kink) are left out.
 * Envelope spectrum (`envelope_spectrum`): the Welch-averaged spectrum of the *squared* envelope |c|^2, mean
   removed, Hann window, 50 % overlap, amplitude-correct scaling: a line A cos(2 pi f t) in |c|^2 shows with
   peak A (in unit^2), bin-centred. The squared envelope is the one Randall & Antoni (2011, "Rolling element
@@ -87,10 +87,12 @@ def _spectrum(x: FloatArray) -> ComplexArray:
     return np.asarray(sp_fft.rfft(np.concatenate([centred, centred[::-1]])), dtype=np.complex128)
 
 
-def _interior(c: ComplexArray) -> ComplexArray:
-    """The envelope over the record itself (the first half: the second is the mirror image) without its ends
-    (TRIM_FRACTION of the record each side)."""
+def _interior(c: ComplexArray, trim: bool = True) -> ComplexArray:
+    """The envelope over the record itself (the first half: the second is the mirror image), with `trim`
+    without its ends (TRIM_FRACTION of the record each side)."""
     half = c[: c.size // 2]
+    if not trim:
+        return half
     cut = math.ceil(TRIM_FRACTION * half.size)
     return half[cut: half.size - cut] if half.size > 2 * cut + 8 else half
 
@@ -126,18 +128,22 @@ def _baseband(spec: ComplexArray, n: int, k_lo: int, k_hi: int, oversample: int)
     return np.asarray(sp_fft.ifft(buffer) * m, dtype=np.complex128)
 
 
-def band_envelope(x: FloatArray, fs: float, band_hz: tuple[float, float]) -> tuple[ComplexArray, float]:
+def band_envelope(
+    x: FloatArray, fs: float, band_hz: tuple[float, float], *, trim: bool = True
+) -> tuple[ComplexArray, float]:
     """Complex envelope c(t) of x band-passed to [lo, hi) Hz (zero phase, ideal) and its sample rate in Hz.
 
     |c| is the Hilbert envelope of the band (unit of x); the rate is >= 2 x the bandwidth, enough for |c|^2.
-    The first and last TRIM_FRACTION of the record (the filter's ringing at the wrap-round) are left out."""
+    With `trim` the first and last TRIM_FRACTION of the record (the filter's ringing at the wrap-round kink:
+    it matters to the kurtosis) are left out; the envelope spectrum keeps them (its Hann segments weigh the
+    record's ends by ~0), so its segments and resolution are those of the whole record."""
     data = np.asarray(x, dtype=np.float64)
     _check_record(data, fs)
     data = _fast_record(data)
     n = data.size
     k_lo, k_hi = _bins(2 * n, fs, band_hz)
     c = _baseband(_spectrum(data), 2 * n, k_lo, k_hi, 2)
-    return _interior(c), c.size * fs / (2 * n)
+    return _interior(c, trim), c.size * fs / (2 * n)
 
 
 def envelope_spectrum(
@@ -170,7 +176,7 @@ def _squared_envelope_welch(
         raise ValueError(f"resolution {resolution_hz:g} Hz: expected a finite number > 0")
     if not 0.0 <= overlap < 1.0:
         raise ValueError(f"overlap {overlap:g}: expected 0 <= overlap < 1")
-    c, fs_env = band_envelope(x, fs, band_hz)
+    c, fs_env = band_envelope(x, fs, band_hz, trim=False)
     squared = c.real * c.real + c.imag * c.imag
     nperseg = min(squared.size, max(round(fs_env / resolution_hz), 8))
     freq, power = signal.welch(
@@ -373,6 +379,12 @@ def floor_amplitude(
     return float(np.median(a[sel])) if np.any(sel) else math.nan
 
 
+def _peak(f: FloatArray, a: FloatArray, f_line: float, tol_hz: float) -> float:
+    """Largest amplitude within +-tol_hz of f_line, the nearest bin's if none lies within."""
+    sel = np.abs(f - f_line) <= tol_hz
+    return float(np.max(a[sel])) if np.any(sel) else float(a[int(np.argmin(np.abs(f - f_line)))])
+
+
 def line_level(
     freq_hz: FloatArray,
     amplitude: FloatArray,
@@ -387,8 +399,7 @@ def line_level(
     f, a = np.asarray(freq_hz, dtype=np.float64), np.asarray(amplitude, dtype=np.float64)
     if f.size < 2 or not (0.0 < f_line <= f[-1] + tol_hz):
         return math.nan
-    sel = np.abs(f - f_line) <= tol_hz
-    peak = float(np.max(a[sel])) if np.any(sel) else float(a[int(np.argmin(np.abs(f - f_line)))])
+    peak = _peak(f, a, f_line, tol_hz)
     floor = floor_amplitude(f, a, f_line, floor_half_width_hz)
     if not (floor > 0.0 and peak > 0.0):
         return math.nan
@@ -411,13 +422,13 @@ def line_levels(
     tol_hz: float | None = None,
     floor_half_width_hz: float | None = DEFAULT_FLOOR_HALF_WIDTH_HZ,
 ) -> tuple[LineLevel, ...]:
-    """`line_level` of every line (tolerance: one bin by default)."""
+    """`line_level` of every line; default tolerance half a bin: the nearest bin, where a line between two bins
+    peaks (Hann), so two lines less than a bin apart (BPFO b2 and BPFI b1 + f_r at 55 r/min) keep their own."""
     f, a = spectrum
-    tol = float(f[1] - f[0]) if tol_hz is None and f.size > 1 else (tol_hz or 0.0)
+    tol = 0.5 * float(f[1] - f[0]) if tol_hz is None and f.size > 1 else (tol_hz or 0.0)
     out = []
     for ln in lines:
-        sel = np.abs(f - ln.frequency_hz) <= tol
-        peak = float(np.max(a[sel])) if np.any(sel) else math.nan
+        peak = _peak(f, a, ln.frequency_hz, tol) if f.size > 1 and ln.frequency_hz <= f[-1] + tol else math.nan
         level = line_level(f, a, ln.frequency_hz, tol, floor_half_width_hz=floor_half_width_hz)
         out.append(LineLevel(ln, peak, level))
     return tuple(out)
@@ -475,11 +486,15 @@ def analyse_envelope(
     floor_half_width_hz: float | None = DEFAULT_FLOOR_HALF_WIDTH_HZ,
 ) -> EnvelopeAnalysis:
     """Kurtogram -> band (`choose_band`, or `band_hz` as given: no kurtogram) -> squared-envelope spectrum
-    -> levels of `lines` (one-bin tolerance). The kurtogram's depth is clipped to what the record allows."""
+    -> levels of `lines` (`line_levels`: the nearest bin). The kurtogram stops at the binary level whose bands
+    are still BAND_LINE_FACTOR x the highest line wide, and at what the record allows."""
     data = np.asarray(x, dtype=np.float64)
     kurtogram: Kurtogram | None = None
     if band_hz is None:
         depth = default_levels(data.size) if n_levels is None else n_levels
+        narrowest = BAND_LINE_FACTOR * max((ln.frequency_hz for ln in lines), default=0.0)
+        if narrowest > 0.0:  # levels of bands narrower than choose_band accepts are not computed
+            depth = min(depth, max(math.floor(math.log2(fs / 2.0 / narrowest)), 1))
         while depth > 0 and (data.size // 2) // 2**depth < MIN_BAND_SAMPLES:
             depth -= 1
         kurtogram = fast_kurtogram(data, fs, depth)
@@ -487,7 +502,5 @@ def analyse_envelope(
     else:
         band = BestBand((band_hz[0] + band_hz[1]) / 2.0, band_hz[1] - band_hz[0], math.nan, math.nan)
     spectrum, averages = _squared_envelope_welch(data, fs, band.band_hz, resolution_hz, DEFAULT_OVERLAP, None)
-    f = spectrum.freq_hz
-    df = float(f[1] - f[0]) if f.size > 1 else 0.0
-    levels = line_levels(spectrum, lines, tol_hz=df, floor_half_width_hz=floor_half_width_hz)
+    levels = line_levels(spectrum, lines, floor_half_width_hz=floor_half_width_hz)
     return EnvelopeAnalysis(kurtogram, band, spectrum, averages, levels)

@@ -157,7 +157,7 @@ def plot_envelope(cmp: ChannelComparison, path: Path) -> str:
                     va="top", ha="right", color=colour)
     a2.set_xlim(0.0, top)
     a2.set_xlabel("envelope frequency [Hz]")
-    a2.set_ylabel(f"squared envelope [{cmp.twin.unit}]^2", fontsize=8)
+    a2.set_ylabel(f"squared envelope [({cmp.twin.unit})^2]", fontsize=8)
     a2.set_title(f"envelope spectrum {cmp.twin.name} (Δf = {f[1] - f[0]:.3g} Hz, {env.averages} averages)",
                  fontsize=9)
     a2.grid(alpha=0.3)

@@ -11,6 +11,7 @@ decimated to 1 kHz, Hann, 0.25 Hz, 50 % overlap). A gap in the sample index (a l
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from collections import deque
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from roadheader_twin.analysis.condition import BearingLine
 from roadheader_twin.analysis.spectra import (
     DEFAULT_DECIMATE_HZ,
     DEFAULT_OVERLAP,
@@ -33,6 +35,13 @@ from roadheader_twin.errors import TwinError
 from roadheader_twin.monitor import indicators
 from roadheader_twin.monitor.alarms import AlarmEvent, AlarmLimits, AlarmTracker
 from roadheader_twin.monitor.baseline import Baseline, BaselinePoint
+from roadheader_twin.monitor.envelope import (
+    ENVELOPE_INDICATOR,
+    XTR260_BEARINGS,
+    EnvelopeCondition,
+    channel_envelope,
+    defect_lines,
+)
 from roadheader_twin.monitor.window import SampleRing
 from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES, zone_of
 
@@ -41,6 +50,7 @@ LINEAR_UNIT = "m/s^2"
 SEGMENT_S = 1.0 / DEFAULT_RESOLUTION_HZ  # s, Welch segment of A-N8 (0.25 Hz)
 ORDER_REVS = 2  # revolutions per order-map segment: order resolution 1/2 (analysis/order_map.py)
 MIN_SAMPLES = 16  # fewer samples than this give no indicators (start of a run, right after a gap)
+ENVELOPE_ALERT_DB, ENVELOPE_TRIP_DB = 20.0, 30.0  # dB over the envelope median (docs/monitoring.md: why)
 
 
 class MonitorSettingsError(TwinError, ValueError):
@@ -76,6 +86,10 @@ class MonitorSettings:
     zone_table: str = DEFAULT_TABLE
     limits: AlarmLimits = field(default_factory=lambda: AlarmLimits(*ZONE_TABLES[DEFAULT_TABLE][1:]))
     baseline: Baseline | None = None  # per-channel alert/trip of the healthy twin (monitor/baseline.py)
+    envelope: bool = True  # envelope indicators with the spectra (monitor/envelope.py)
+    envelope_band_hz: tuple[float, float] | None = None  # Hz, fixed demodulation band; None: the fast kurtogram's
+    envelope_limits: AlarmLimits = field(default_factory=lambda: AlarmLimits(ENVELOPE_ALERT_DB, ENVELOPE_TRIP_DB))
+    bearings: tuple[BearingLine, ...] = XTR260_BEARINGS  # tag, rollers, r/(R + r) (T1, A-B1) for the lines
 
     def check(self) -> None:
         """Raise MonitorSettingsError naming the first bad setting."""
@@ -102,6 +116,14 @@ class MonitorSettings:
         problem = self.limits.problem()
         if problem is not None:
             raise MonitorSettingsError(problem)
+        problem = self.envelope_limits.problem()
+        if problem is not None:
+            raise MonitorSettingsError(f"envelope limits (dB): {problem}")
+        if self.envelope_band_hz is not None:
+            elo, ehi = self.envelope_band_hz
+            if not (math.isfinite(elo) and math.isfinite(ehi) and 0 <= elo < ehi):
+                raise MonitorSettingsError(f"envelope band {elo:g}-{ehi:g} Hz: expected 0 <= lo < hi (or none: "
+                                           "the kurtogram's band)")
         if self.baseline is not None:
             mismatch = self.baseline.mismatch(self.window_s, self.velocity_band_hz, self.band_edges_hz)
             if mismatch:
@@ -156,6 +178,8 @@ class MonitorUpdate:
     spectra: SpectrumSet | None
     events: tuple[AlarmEvent, ...]
     order_spectra: SpectrumSet | None = None
+    envelopes: tuple[EnvelopeCondition, ...] = ()  # with the spectra, once f_r is known (monitor/envelope.py)
+    envelope_events: tuple[AlarmEvent, ...] = ()  # envelope_db level changes (value in dB)
 
 
 def rotation_hz_from_state(block: StateBlock, speed_rpm: float) -> float:
@@ -188,6 +212,7 @@ class ConditionMonitor:
         self._next_index: int | None = None
         self._next_spectrum: int | None = None
         self._trackers: dict[str, AlarmTracker] = {}
+        self._envelope_trackers: dict[str, AlarmTracker] = {}
         self._kernel: indicators.OrderKernel | None = None
         self._point: BaselinePoint | None = None
         self._speed_t: deque[float] = deque()  # sim time of each block's last sample (s)
@@ -215,6 +240,17 @@ class ConditionMonitor:
         unit = self._units[self._channels.index(channel)] if channel in self._channels else LINEAR_UNIT
         return self.settings.limits if unit == LINEAR_UNIT else None
 
+    def envelope_limits_for(self, channel: str) -> AlarmLimits:
+        """The limits (dB) that judge `channel`'s envelope_db: the baseline's `envelope_db` alert/trip at the
+        current operating point when it holds them, else settings.envelope_limits."""
+        point = self.baseline_point()
+        template = self.settings.envelope_limits
+        base = point.channels.get(channel) if point is not None else None
+        levels = base.indicators.get(ENVELOPE_INDICATOR) if base is not None else None
+        if levels is None or not 0 < levels.alert <= levels.trip:
+            return template
+        return AlarmLimits(levels.alert, levels.trip, template.deadband, template.min_duration_s, template.latching)
+
     def set_rotation(self, rotation_hz: float) -> None:
         """The measured head speed f_r in Hz (NaN: unknown). The order kernel is rebuilt (~1.5 ms) when the
         speed changes by more than `speed_tolerance` (relative): the lines then move by < 5e-4 Hz at f_m."""
@@ -232,18 +268,24 @@ class ConditionMonitor:
         self._point = None
         for tracker in self._trackers.values():
             tracker.limits = self.limits_for(tracker.channel) or settings.limits
+        for tracker in self._envelope_trackers.values():
+            tracker.limits = self.envelope_limits_for(tracker.channel)
         if self._ring is not None and self._capacity(self._rate) > self._ring.capacity:
             self._ring = None  # rebuilt (empty) with the next block
             self._next_index = None
 
     def reset_alarms(self) -> None:
-        """Every channel back to OK (latched levels too)."""
-        for tracker in self._trackers.values():
+        """Every channel back to OK (latched levels too), velocity and envelope."""
+        for tracker in (*self._trackers.values(), *self._envelope_trackers.values()):
             tracker.reset()
 
     def levels(self) -> dict[str, int]:
         """Current alarm level per channel."""
         return {name: t.level for name, t in self._trackers.items()}
+
+    def envelope_levels(self) -> dict[str, int]:
+        """Current envelope alarm level per channel (channels analysed at least once)."""
+        return {name: t.level for name, t in self._envelope_trackers.items()}
 
     # ------------------------------------------------------------------------------------------- data
 
@@ -264,7 +306,10 @@ class ConditionMonitor:
             self._speed_hz.popleft()
         conditions, events = self._conditions()
         spectra = self._spectra()
-        return MonitorUpdate(conditions, spectra, events, self._order_spectra() if spectra is not None else None)
+        if spectra is None:
+            return MonitorUpdate(conditions, None, events)
+        envelopes, envelope_events = self._envelopes(spectra)
+        return MonitorUpdate(conditions, spectra, events, self._order_spectra(), envelopes, envelope_events)
 
     def _capacity(self, rate: float) -> int:
         s = self.settings
@@ -365,6 +410,29 @@ class ConditionMonitor:
         n_dec, fs_dec = resampled_size(n, fs, DEFAULT_DECIMATE_HZ)
         averages = n_segments(n_dec, segment_length(n_dec, fs_dec), DEFAULT_OVERLAP)
         return SpectrumSet(t_end, n / fs, averages, spectra)
+
+    def _envelopes(self, spectra: SpectrumSet) -> tuple[tuple[EnvelopeCondition, ...], tuple[AlarmEvent, ...]]:
+        """Envelope indicators of the spectra's record per channel and their alarm level changes (none while
+        f_r is unknown or with settings.envelope off)."""
+        assert self._ring is not None
+        s, fs = self.settings, self._rate
+        lines = defect_lines(s.bearings, self.rotation_hz)
+        if not s.envelope or not lines or (s.envelope_band_hz is not None and s.envelope_band_hz[0] >= fs / 2.0):
+            return (), ()  # off, f_r unknown, or a fixed band at or above Nyquist: no envelope indicators
+        band = None if s.envelope_band_hz is None else (s.envelope_band_hz[0], min(s.envelope_band_hz[1], fs / 2.0))
+        x = self._ring.last(round(s.spectrum_record_s * fs))
+        out, events = [], []
+        for c, name in enumerate(self._channels):
+            condition = channel_envelope(x[c], fs, name, self._points[c], spectra.t_s, lines, band)
+            tracker = self._envelope_trackers.get(name)
+            if tracker is None:
+                tracker = self._envelope_trackers[name] = AlarmTracker(name, self.envelope_limits_for(name))
+            tracker.limits = self.envelope_limits_for(name)
+            event = tracker.update(condition.envelope_db, spectra.t_s)
+            if event is not None:
+                events.append(event)
+            out.append(dataclasses.replace(condition, level=tracker.level))
+        return tuple(out), tuple(events)
 
     def _order_spectra(self) -> SpectrumSet | None:
         """Order spectra of the last spectrum_record_s, resampled on the head angle (analysis/order_map.py):

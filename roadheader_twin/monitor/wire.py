@@ -9,6 +9,7 @@ from roadheader_twin.core.channels import Spectrum
 from roadheader_twin.io.wire.messages import Fields, header_fields, time_ns
 from roadheader_twin.monitor.alarms import LEVEL_NAMES, STALE, AlarmLimits
 from roadheader_twin.monitor.core import ChannelCondition, SpectrumSet
+from roadheader_twin.monitor.envelope import EnvelopeCondition
 from roadheader_twin.topics import frame_of
 
 
@@ -87,6 +88,41 @@ def status_fields(
         "name": f"{node}: {c.channel}",
         "message": message,
         "hardware_id": frame_of(c.point),
+        "values": [{"key": k, "value": v} for k, v in values.items()],
+    }
+
+
+def envelope_status_fields(
+    node: str, e: EnvelopeCondition, limits: AlarmLimits, stale_s: float | None, levels_from: str = ""
+) -> Fields:
+    """diagnostic_msgs/DiagnosticStatus `<node>: <channel> envelope`: the envelope alarm level with the band,
+    its kurtosis and every defect line's level (dB over the envelope median) as key/values."""
+    if stale_s is not None:
+        level, message = STALE, f"no data for {stale_s:.1f} s"
+    else:
+        level = e.level
+        top = int(np.nanargmax(e.levels_db)) if any(np.isfinite(e.levels_db)) else None
+        line = f" at {e.labels[top]} ({e.frequencies_hz[top]:.3f} Hz)" if top is not None else ""
+        source = f" (baseline {levels_from})" if levels_from else ""
+        message = (
+            f"{LEVEL_NAMES[level]}: envelope {e.envelope_db:.1f} dB{line}, band {e.band_hz[0]:.0f}-{e.band_hz[1]:.0f}"
+            f" Hz; alert {limits.alert:.3g}, trip {limits.trip:.3g} dB{source}"
+        )
+    values = {
+        "envelope_db": f"{e.envelope_db:.2f} dB",
+        "band_hz": f"{e.band_hz[0]:.6g} {e.band_hz[1]:.6g}",
+        "band_kurtosis": f"{e.kurtosis:.4g}",
+        "record_s": f"{e.record_s:.4g}",
+        "averages": str(e.averages),
+        **{f"{label} ({f:.3f} Hz)": f"{db:.2f} dB" for label, f, db in zip(e.labels, e.frequencies_hz, e.levels_db,
+                                                                          strict=True)},
+        "sim_time_s": f"{e.t_s:.4f}",
+    }
+    return {
+        "level": level,
+        "name": f"{node}: {e.channel} envelope",
+        "message": message,
+        "hardware_id": frame_of(e.point),
         "values": [{"key": k, "value": v} for k, v in values.items()],
     }
 

@@ -38,10 +38,13 @@ from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, Ope
 from std_srvs.srv import Trigger
 
 from roadheader_twin import topics
+from roadheader_twin.analysis.condition import BearingLine
 from roadheader_twin.io.wire.messages import sensor_block_from_msg, state_block_from_msg
 from roadheader_twin.monitor.alarms import LEVEL_NAMES, AlarmLimits
 from roadheader_twin.monitor.baseline import load_baseline
 from roadheader_twin.monitor.core import (
+    ENVELOPE_ALERT_DB,
+    ENVELOPE_TRIP_DB,
     ChannelCondition,
     ConditionMonitor,
     MonitorSettings,
@@ -49,8 +52,15 @@ from roadheader_twin.monitor.core import (
     check_node_timing,
     rotation_hz_from_state,
 )
+from roadheader_twin.monitor.envelope import XTR260_BEARINGS, EnvelopeCondition
 from roadheader_twin.monitor.speed import SpeedTrack
-from roadheader_twin.monitor.wire import condition_fields, diagnostic_array_fields, spectrum_fields, status_fields
+from roadheader_twin.monitor.wire import (
+    condition_fields,
+    diagnostic_array_fields,
+    envelope_status_fields,
+    spectrum_fields,
+    status_fields,
+)
 from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES
 from roadheader_twin.ros import qos
 from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
@@ -80,13 +90,17 @@ MONITOR_PARAMS: dict[str, tuple[Any, str]] = {
     "deadband": (0.1, "fraction of a threshold the value must fall below it to leave a level"),
     "min_duration_s": (0.5, "s of sim time a new level must hold before it is taken"),
     "latching": (False, "levels stay until reset_alarms"),
+    "envelope": (True, "envelope indicators per channel with the spectra: BPFO/BPFI±f_r/BSF/FTF levels, dB"),
+    "envelope_band_hz": ([0.0, 0.0], "Hz, [lo, hi] demodulation band of the envelope; [0, 0] = the fast kurtogram's"),
+    "envelope_alert_db": (ENVELOPE_ALERT_DB, "dB over the envelope median, envelope_db of WARN (a baseline's first)"),
+    "envelope_trip_db": (ENVELOPE_TRIP_DB, "dB over the envelope median, envelope_db of ERROR (a baseline's first)"),
     "baseline": ("", "path of a baseline YAML (roadheader-twin baseline): per-channel alert/trip from the healthy "
                  "twin at the nearest operating point; '' = alert_mm_s/trip_mm_s (docs/sync.md)"),
     "stale_after_s": (2.0, "wall s without data before the statuses turn STALE"),
     "diagnostic_period_s": (1.0, "wall s between two DiagnosticArray messages"),
     "reliable_input": (False, "subscribe reliable (lock-step tests); default best effort (never stalls the twin)"),
 }
-_FLOAT_ARRAYS = ("velocity_band_hz", "band_edges_hz")
+_FLOAT_ARRAYS = ("velocity_band_hz", "band_edges_hz", "envelope_band_hz")
 # inclusive descriptor ranges (what `ros2 param describe` shows; MonitorSettings.check refuses the rest, e.g. 0 s)
 MONITOR_RANGES: dict[str, tuple[float, float]] = {
     "window_s": (0.0, math.inf),
@@ -96,6 +110,8 @@ MONITOR_RANGES: dict[str, tuple[float, float]] = {
     "spectrum_period_s": (0.0, math.inf),
     "spectrum_record_s": (4.0, math.inf),
     "alert_mm_s": (0.0, math.inf),
+    "envelope_alert_db": (0.0, math.inf),
+    "envelope_trip_db": (0.0, math.inf),
     "trip_mm_s": (0.0, math.inf),
     "deadband": (0.0, 1.0),
     "min_duration_s": (0.0, math.inf),
@@ -115,7 +131,7 @@ def coerce_parameter(name: str, value: Any) -> Any:
         if isinstance(value, str) or not hasattr(value, "__len__"):
             raise ValueError("expected an array of numbers")
         out = [float(v) for v in value]
-        if name == "velocity_band_hz" and len(out) != 2:
+        if name in ("velocity_band_hz", "envelope_band_hz") and len(out) != 2:
             raise ValueError("expected [lo, hi]")
         return out
     if isinstance(default, int):
@@ -131,8 +147,11 @@ def coerce_parameter(name: str, value: Any) -> Any:
     return value
 
 
-def settings_from(values: dict[str, Any], mesh_teeth: int) -> MonitorSettings:
+def settings_from(
+    values: dict[str, Any], mesh_teeth: int, bearings: tuple[BearingLine, ...] = XTR260_BEARINGS
+) -> MonitorSettings:
     """MonitorSettings from the monitor's parameter values (MonitorSettingsError when inconsistent)."""
+    band = values["envelope_band_hz"]
     settings = MonitorSettings(
         window_s=values["window_s"],
         velocity_band_hz=(values["velocity_band_hz"][0], values["velocity_band_hz"][1]),
@@ -148,6 +167,11 @@ def settings_from(values: dict[str, Any], mesh_teeth: int) -> MonitorSettings:
             values["alert_mm_s"], values["trip_mm_s"], values["deadband"], values["min_duration_s"], values["latching"]
         ),
         baseline=load_baseline(values["baseline"]) if values.get("baseline") else None,
+        envelope=values["envelope"],
+        envelope_band_hz=None if band[0] == band[1] == 0.0 else (band[0], band[1]),
+        envelope_limits=AlarmLimits(values["envelope_alert_db"], values["envelope_trip_db"], values["deadband"],
+                                    values["min_duration_s"], values["latching"]),
+        bearings=bearings,
     )
     settings.check()
     check_node_timing(values["stale_after_s"], values["diagnostic_period_s"])
@@ -175,7 +199,11 @@ class MonitorNode(Node):
         self.exit_code = 0
         self.done = False
         self.interrupted = False
-        self.monitor = ConditionMonitor(settings_from(self.values, config.rotor.spline_teeth))
+        self.bearings = tuple(
+            BearingLine(tag, b.n_rollers, b.inner_radius / (b.inner_radius + b.outer_radius))
+            for tag, b in (("b1", config.bearings.b1), ("b2", config.bearings.b2))
+        )  # A-B1, as analysis.condition.RunCondition
+        self.monitor = ConditionMonitor(settings_from(self.values, config.rotor.spline_teeth, self.bearings))
         for name, (default, text) in MONITOR_PARAMS.items():  # checked: from now on statically typed
             pin_type(self, name, self.values[name], static_type(default), text, MONITOR_RANGES.get(name))
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -196,6 +224,7 @@ class MonitorNode(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.values["diagnostic_period_s"], self._publish_diagnostics, clock=self.steady)
         self.latest: dict[str, ChannelCondition] = {}
+        self.latest_envelope: dict[str, EnvelopeCondition] = {}
         self.last_data = time.monotonic()
         self.counts = {CONDITION: 0, SPECTRUM: 0, ORDER_SPECTRUM: 0, topics.DIAGNOSTICS: 0}
         self.blocks = 0
@@ -245,11 +274,15 @@ class MonitorNode(Node):
             for spectrum in update.order_spectra.spectra:
                 self.pub_order_spectrum.publish(to_msg(Spectrum, spectrum_fields(spectrum, update.order_spectra)))
             self.counts[ORDER_SPECTRUM] += len(update.order_spectra.spectra)
-        for event in update.events:
-            text = f"{event.channel}: {LEVEL_NAMES[event.old]} -> {LEVEL_NAMES[event.new]} at {event.value:.3g} mm/s"
+        for envelope in update.envelopes:
+            self.latest_envelope[envelope.channel] = envelope
+        tagged = [*((e, "mm/s") for e in update.events), *((e, "dB envelope") for e in update.envelope_events)]
+        for event, unit in tagged:
+            text = f"{event.channel}: {LEVEL_NAMES[event.old]} -> {LEVEL_NAMES[event.new]} at {event.value:.3g} {unit}"
             self.get_logger().info(f"t = {event.t_s:.3f} s: {text}")
-            self.events.append({"t_s": event.t_s, "channel": event.channel, "old": event.old, "new": event.new})
-        if update.events:
+            self.events.append({"t_s": event.t_s, "channel": event.channel, "old": event.old, "new": event.new,
+                                "indicator": "envelope_db" if unit.endswith("envelope") else "velocity_rms"})
+        if update.events or update.envelope_events:
             self._publish_diagnostics()
         self.cpu_s.append(time.thread_time() - t0)
 
@@ -272,6 +305,12 @@ class MonitorNode(Node):
             )
             fields["level"] = bytes([fields["level"]])
             statuses.append(fields)
+        for name, envelope in self.latest_envelope.items():
+            limits = self.monitor.envelope_limits_for(name)
+            fields = envelope_status_fields(self.get_name(), envelope, limits, stale,
+                                            source if limits is not settings.envelope_limits else "")
+            fields["level"] = bytes([fields["level"]])
+            statuses.append(fields)
         t_s = max(c.t_s for c in self.latest.values())
         self.pub_diagnostics.publish(to_msg(DiagnosticArray, diagnostic_array_fields(t_s, statuses)))
         self.counts[topics.DIAGNOSTICS] += 1
@@ -287,7 +326,7 @@ class MonitorNode(Node):
                 if param.name in ("reliable_input", "diagnostic_period_s"):
                     raise MonitorSettingsError(f"{param.name} is read at start only")
                 values[param.name] = coerce_parameter(param.name, param.value)
-            settings = settings_from(values, self.monitor.settings.mesh_teeth)
+            settings = settings_from(values, self.monitor.settings.mesh_teeth, self.bearings)
         except (ValueError, MonitorSettingsError) as error:
             return SetParametersResult(successful=False, reason=str(error))
         self.values = values

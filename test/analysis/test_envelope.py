@@ -24,7 +24,7 @@ RES = ev.DEFAULT_RESOLUTION_HZ
 def welch_dof(x: np.ndarray, band: tuple[float, float]) -> int:
     """Degrees of freedom taken for a bin of the Welch squared-envelope spectrum: the number of segments K
     (conservative: 50 %-overlapped Hann segments give about 1.9 K, fewer dof mean heavier tails)."""
-    c, fs_env = ev.band_envelope(x, FS, band)
+    c, fs_env = ev.band_envelope(x, FS, band, trim=False)
     return ev.welch_segments(c.size, min(c.size, round(fs_env / RES)))
 
 
