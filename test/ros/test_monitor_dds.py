@@ -199,7 +199,8 @@ def test_diagnostics_parameters_reset_stale(session: dict[str, Any]) -> None:
     taken, a bad one refused with its reason; reset answers; the statuses turn STALE when data stops."""
     diags = session["got"]["/diagnostics"]
     names = {s.name for m in diags for s in m.status}
-    assert names == {"monitor: head.ax", "monitor: head.alpha"}
+    assert names == {"monitor: head.ax", "monitor: head.alpha", "monitor: head.ax envelope",
+                     "monitor: head.alpha envelope"}
     assert any(s.level == b"\x02" and "zone D" in s.message for m in diags for s in m.status)
     assert [r.successful for r in session["set"].results] == [True, True]
     assert "alert_mm_s=500.0" in session["output"]
@@ -207,3 +208,23 @@ def test_diagnostics_parameters_reset_stale(session: dict[str, Any]) -> None:
     assert not bad.successful and "alert" in bad.reason
     assert session["reset"].success
     assert "alarms reset" in session["output"]
+
+
+def test_envelope_statuses_carry_the_core_envelope_indicators(session: dict[str, Any]) -> None:
+    """The last '<channel> envelope' status holds the core's envelope indicators of the last record (6 s): the
+    line levels in dB and envelope_db, formatted as published."""
+    rotation = session["got"]["/roadheader/condition"][0].rotation_hz
+    monitor = ConditionMonitor(MonitorSettings())
+    last = {}
+    for block in session["blocks"]:
+        monitor.set_rotation(rotation)
+        for e in monitor.feed(block).envelopes:
+            last[e.channel] = e
+    assert set(last) == {"head.ax", "head.alpha"}
+    statuses = {s.name: s for m in session["got"]["/diagnostics"] for s in m.status}
+    for channel, ref in last.items():
+        values = {kv.key: kv.value for kv in statuses[f"monitor: {channel} envelope"].values}
+        assert values["envelope_db"] == f"{ref.envelope_db:.2f} dB"
+        assert values[f"BPFO b2 ({ref.frequencies_hz[ref.labels.index('BPFO b2')]:.3f} Hz)"] == (
+            f"{ref.levels_db[ref.labels.index('BPFO b2')]:.2f} dB")
+        assert values["sim_time_s"] == f"{ref.t_s:.4f}"
