@@ -77,6 +77,7 @@ NODES: tuple[NodeEntry, ...] = (
         _names(
             "window_s velocity_band_hz band_edges_hz order_window_s rotation_orders mesh_sidebands "
             "spectrum_period_s spectrum_record_s zone_table alert_mm_s trip_mm_s deadband min_duration_s latching "
+            "envelope envelope_band_hz envelope_alert_db envelope_trip_db "
             "baseline stale_after_s diagnostic_period_s reliable_input"
         ),
     ),

@@ -130,3 +130,19 @@ def test_a_map_against_the_paper_is_refused(sim_dir: Path, tmp_path: Path, capsy
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "only with a measurement file" in err[0]
     assert not (tmp_path / "r").exists()  # refused before anything was made
+
+
+def test_compare_envelope_by_default_and_no_envelope_skips_it(sim_dir: Path, tmp_path: Path) -> None:
+    """Every channel of the run gets its envelope row (band inside 0..fs/2, one level per bearing line) and
+    figure; --no-envelope leaves both out."""
+    assert main(["compare", str(sim_dir), "--out", str(tmp_path / "on")]) == 0
+    on = json.loads((tmp_path / "on" / "stats.json").read_text())
+    names = [row["channel"] for row in on["stats"]]
+    assert [row["channel"] for row in on["envelope"]] == names
+    for row in on["envelope"]:
+        assert 0.0 <= row["band_hz"][0] < row["band_hz"][1] <= 5000.0 + 1e-9  # the channels are at 10 kHz
+        assert {ln["label"] for ln in row["lines"]} >= {"BPFO b1", "BPFI b2+f_r", "BSF b2", "FTF b1"}
+    assert {f"envelope:{n}" for n in names} <= set(on["figures"])
+    assert main(["compare", str(sim_dir), "--out", str(tmp_path / "off"), "--no-envelope"]) == 0
+    off = json.loads((tmp_path / "off" / "stats.json").read_text())
+    assert off["envelope"] == [] and not any(k.startswith("envelope:") for k in off["figures"])
