@@ -10,6 +10,7 @@ for the statistics). The run count is checked before anything runs: the trip qua
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -74,7 +75,7 @@ def window_series(blocks: Sequence[SensorBlock], settings: MonitorSettings, star
                   rotation_hz: float) -> tuple[WindowSeries, dict[str, str]]:
     """Feed `blocks` through ConditionMonitor; every full window ending after `start_s` (s of sim time) gives
     one value per channel and indicator. Returns the series and each channel's unit."""
-    monitor = ConditionMonitor(settings)
+    monitor = ConditionMonitor(dataclasses.replace(settings, envelope=False))  # the baseline holds no envelope
     monitor.set_rotation(rotation_hz)
     names = indicator_names(settings.band_edges_hz)
     series: WindowSeries = {}
