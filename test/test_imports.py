@@ -167,7 +167,10 @@ def test_the_core_imports_no_ros_and_no_application() -> None:
 
 # roadheader_twin.core's layers, bottom up (roadheader_twin/core/__init__.py): a module imports its own layer
 # and those below it, and outside the core only roadheader_twin.errors
-CORE_LAYERS = {"dofs": 1, "config": 2, "blocks": 2, "model": 3, "channels": 4, "sensor": 4, "records": 4, "simulate": 5}
+CORE_LAYERS = {
+    "dofs": 1, "config": 2, "blocks": 2, "model": 3, "channels": 4, "antialias": 4, "sensor": 4, "records": 4,
+    "simulate": 5,
+}
 
 
 def _core_layer(module: str) -> int | None:

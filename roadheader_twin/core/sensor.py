@@ -2,7 +2,8 @@
 and in the virtual_accelerometer node.
 
 Per channel: an 8th-order Butterworth anti-alias low-pass (corner cutoff_ratio * sample_rate) run on the
-rotor's recorded accelerations (10 kHz, A-N7) with its state kept between blocks, then linear interpolation at
+rotor's recorded accelerations (10 kHz, A-N7) with its state kept between blocks (core/antialias.py: scipy.signal's
+butter and sosfilt, bit for bit, without its 1.5 s import), then linear interpolation at
 the acquisition instants k / sample_rate, then white noise of the configured density. The sensor sits on the
 configured sensor points (channels.sensor_channels): by default the rotating DOFs of eq 22 (cutting head, front
 and rear spindle mass); the paper's sensors sat on the non-rotating cantilever shell (MODEL.md section 3), which
@@ -16,8 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import butter, sosfilt, sosfilt_zi
 
+from roadheader_twin.core.antialias import butter_lowpass_sos, sosfilt, sosfilt_zi
 from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.core.channels import SensorChannel
 from roadheader_twin.errors import ConfigError
@@ -83,7 +84,7 @@ class VirtualAccelerometer:
         check_sample_rate(config, input_period)
         self.step_ratio = (1.0 / input_period) / config.sample_rate  # input samples per sensor sample
         cutoff = config.cutoff_ratio * config.sample_rate
-        self.sos = butter(8, cutoff, btype="low", fs=1.0 / input_period, output="sos")
+        self.sos = butter_lowpass_sos(8, cutoff, 1.0 / input_period)  # scipy.signal.butter's, bit for bit
         self.sensors = channels
         self.channels = tuple(
             SensorChannelInfo(
@@ -115,7 +116,7 @@ class VirtualAccelerometer:
         x = np.array([c.values(states.qdd) for c in self.sensors])
         if self._zi is None:
             self._zi = sosfilt_zi(self.sos)[:, None, :] * x[None, :, 0, None]
-        y, self._zi = sosfilt(self.sos, x, axis=-1, zi=self._zi)
+        y, self._zi = sosfilt(self.sos, x, self._zi)
         base = self._next_input
         if self._last is not None:
             y = np.concatenate([self._last[:, None], y], axis=1)
