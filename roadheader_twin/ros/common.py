@@ -1,4 +1,4 @@
-"""What the three stage nodes share: the base node, the input-driven stage, and main().
+"""What the nodes share: the stage nodes' base and input-driven stage, the tool nodes' base, and main().
 
 A node is a thin adapter: its core object (LoadGenerator, RotorIntegrator, VirtualAccelerometer) gets the
 same blocks as in the offline driver; one block travels per message. Nodes run in the namespace
@@ -306,11 +306,15 @@ class TwinNode(Node):
     def write_summary(self) -> None:
         """Write summary() as JSON to `summary_file` if set (atomically: a reader never sees half a file)."""
         if self.settings.summary_file:
-            path = Path(self.settings.summary_file)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(path.suffix + ".tmp")
-            tmp.write_text(json.dumps(self.summary(), indent=1))
-            tmp.replace(path)
+            write_json(Path(self.settings.summary_file), self.summary())
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """`data` as indented JSON to `path` (its folder made), atomically: a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    tmp.replace(path)
 
 
 class BlockStage(TwinNode):
@@ -456,9 +460,56 @@ class BlockStage(TwinNode):
         super().terminate()
 
 
-def run_node(node_class: Callable[[], TwinNode], name: str, args: Sequence[str] | None = None) -> int:
-    """main() of a stage node: init, spin until the run ends, shut down; the exit code (2: bad parameter or
-    ROS argument; 1: failed or unforeseen; 0 also after SIGINT / SIGTERM)."""
+class ToolNode(Node):
+    """Base of the tool nodes (monitor, load and residual monitors, machine follower and emulator): outside the
+    start-up handshake, no end-of-run marker; their callbacks and timers do the work. run_node's hooks as they
+    all need them: SIGINT and SIGTERM publish `last_words()`, write `summary()` to `summary_file` (if the
+    subclass sets one) and end the spin loop, exit 0."""
+
+    def __init__(self, name: str, namespace: str) -> None:
+        super().__init__(name, namespace=namespace)
+        self.done = False  # the spin loop in run_node() stops when True
+        self.exit_code = 0
+        self.interrupted = False
+        self.summary_file = ""  # where write_summary() puts summary() (the subclass sets it from a parameter)
+
+    def summary(self) -> dict[str, Any]:
+        """What the node did (hook; the node's name by default)."""
+        return {"node": self.get_name()}
+
+    def last_words(self) -> None:
+        """What to publish before stopping (hook: e.g. a last DiagnosticArray)."""
+
+    def write_summary(self) -> None:
+        """summary() as JSON to `summary_file`, if set."""
+        if self.summary_file:
+            write_json(Path(self.summary_file), self.summary())
+
+    def interrupt(self) -> None:
+        """SIGINT: last words, the summary, stop."""
+        self.interrupted = True
+        self.last_words()
+        self.write_summary()
+        self.done = True
+
+    def terminate(self) -> None:
+        """SIGTERM: as SIGINT (a tool node holds nothing that a drain would save)."""
+        self.interrupt()
+
+    def housekeeping(self) -> None:
+        """Called by run_node's spin loop: nothing (the timers do the periodic work)."""
+
+    def housekeeping_period(self) -> float:
+        """run_node's spin timeout in s: the timers wake the loop, so this only bounds signal handling."""
+        return HOUSEKEEPING_S
+
+    def set_up(self, imported_at: float) -> None:
+        """run_node's start-up mark: no part in the start-up handshake, nothing to time."""
+
+
+def run_node(node_class: Callable[[], TwinNode | ToolNode], name: str, args: Sequence[str] | None = None) -> int:
+    """main() of a stage or tool node: init, spin until the run ends, shut down; the exit code (2: bad parameter
+    or ROS argument; 1: failed or unforeseen; 0 also after SIGINT / SIGTERM)."""
     imported_at = time.time()  # run_node is called once the node's module and its imports are loaded
     signals = StopSignals().install()
 
@@ -467,7 +518,7 @@ def run_node(node_class: Callable[[], TwinNode], name: str, args: Sequence[str] 
 
     def body() -> int:
         init_ros(args)
-        node: TwinNode | None = None
+        node: TwinNode | ToolNode | None = None
         try:
             node = node_class()
             node.set_up(imported_at)

@@ -14,16 +14,13 @@ sim time). Parameters: the twin's run parameters (condition, overrides: the mode
 
 from __future__ import annotations
 
-import json
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
-from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
 
@@ -33,7 +30,7 @@ from roadheader_twin.estimation.life import BEARING_NAMES
 from roadheader_twin.estimation.online import EstimateBlock, OnlineEstimator
 from roadheader_twin.io.wire.messages import sensor_block_from_msg
 from roadheader_twin.ros import qos
-from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
+from roadheader_twin.ros.common import ToolNode, run_node
 from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.params import declare_settings
 
@@ -88,25 +85,23 @@ def wrench_fields(block: EstimateBlock) -> dict[str, Any]:
             "wrench": {"force": {"x": fx, "y": fy, "z": 0.0}, "torque": {"x": 0.0, "y": 0.0, "z": m}}}
 
 
-class LoadEstimatorNode(Node):
+class LoadEstimatorNode(ToolNode):
     """Thin adapter over OnlineEstimator (see the module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__(NAME, namespace=NAMESPACE)
+        super().__init__(NAME, NAMESPACE)
         self.values: dict[str, Any] = {}
         for name, (default, text) in ESTIMATOR_PARAMS.items():
             descriptor = ParameterDescriptor(description=text, dynamic_typing=True, read_only=True)
             self.values[name] = self.declare_parameter(name, default, descriptor).value
         self.settings = declare_settings(self)
+        self.summary_file = self.settings.summary_file
         self.channels = [str(c) for c in self.values["channels"]]
         lag = self.values["lag_samples"]
         if isinstance(lag, bool) or not isinstance(lag, int) or lag < 0:
             raise ConfigError(f"parameter lag_samples = {lag!r}: expected a whole number >= 0")
         self.lag = int(lag)
         self.estimator: OnlineEstimator | None = self._new_estimator(self.settings.config.sensor.sample_rate)
-        self.exit_code = 0
-        self.done = False
-        self.interrupted = False
         fast = self.settings.fast
         self.pub_load = self.create_publisher(
             LoadEstimate, ESTIMATED_LOAD, qos.topic_profile(topics.ESTIMATED_LOAD, fast))
@@ -203,37 +198,11 @@ class LoadEstimatorNode(Node):
             "wall_ms_per_block_max": float(np.max(self.feed_s) * 1e3) if self.feed_s else None,
         }
 
-    def write_summary(self) -> None:
-        """Write summary() as JSON to the `summary_file` parameter, if set."""
-        if self.settings.summary_file:
-            path = Path(self.settings.summary_file)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.summary(), indent=1))
-
-    def interrupt(self) -> None:
-        """SIGINT: summary, stop."""
-        self.interrupted = True
-        self.write_summary()
-        self.done = True
-
-    def terminate(self) -> None:
-        """SIGTERM: as SIGINT."""
-        self.interrupt()
-
-    def housekeeping(self) -> None:
-        """Called by run_node's spin loop; nothing periodic."""
-
-    def housekeeping_period(self) -> float:
-        """run_node's spin timeout in s."""
-        return HOUSEKEEPING_S
-
-    def set_up(self, imported_at: float) -> None:
-        """run_node's start-up mark: no part in the start-up handshake."""
 
 
 def main(args: list[str] | None = None) -> int:
     """Console script / `ros2 run roadheader_twin load_estimator`."""
-    return run_node(LoadEstimatorNode, NAME, args)  # type: ignore[arg-type]  # duck-typed as the monitor
+    return run_node(LoadEstimatorNode, NAME, args)
 
 
 if __name__ == "__main__":

@@ -9,18 +9,15 @@ overrides, ...; ros/params.py) of the machine twin; a bad one: one line, exit 2.
 
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 from typing import Any
 
-from rclpy.node import Node
 from roadheader_twin_msgs.msg import MachineState, RotorState
 
 from roadheader_twin import topics
 from roadheader_twin.io.wire.messages import state_block_from_msg
 from roadheader_twin.ros import qos
-from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
+from roadheader_twin.ros.common import ToolNode, run_node
 from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.params import declare_settings
 from roadheader_twin.telemetry.emulator import MachineEmulator
@@ -29,21 +26,19 @@ from roadheader_twin.telemetry.sample import machine_state_fields
 NAME = "machine_emulator"
 
 
-class MachineEmulatorNode(Node):
-    """Thin node over MachineEmulator; duck-typed for run_node like the monitor."""
+class MachineEmulatorNode(ToolNode):
+    """Thin node over MachineEmulator."""
 
     def __init__(self) -> None:
-        super().__init__(NAME, namespace=topics.MACHINE_NAMESPACE)
+        super().__init__(NAME, topics.MACHINE_NAMESPACE)
         self.settings = declare_settings(self)
+        self.summary_file = self.settings.summary_file
         self.emulator = MachineEmulator(self.settings.config)
         profile = qos.profile("block", False)
         state = topics.relative_in(topics.MACHINE_STATE, topics.MACHINE_NAMESPACE)
         self.pub = self.create_publisher(MachineState, state, profile)
         self.create_subscription(RotorState, topics.relative(topics.ROTOR_STATE), self._on_state, profile)
         self.published = 0
-        self.done = False
-        self.exit_code = 0
-        self.interrupted = False
         self.get_logger().info(
             f"emulating the machine's controller: {self.resolve_topic_name('rotor_state')} -> {self.pub.topic_name}"
         )
@@ -54,36 +49,14 @@ class MachineEmulatorNode(Node):
             self.pub.publish(to_msg(MachineState, machine_state_fields(sample)))
             self.published += 1
 
-    def write_summary(self) -> None:
-        """Messages published, as JSON to summary_file (if set)."""
-        if self.settings.summary_file:
-            data: dict[str, Any] = {"node": NAME, "published": {self.pub.topic_name: self.published}}
-            Path(self.settings.summary_file).write_text(json.dumps(data, indent=1))
-
-    def interrupt(self) -> None:
-        """SIGINT: summary, stop."""
-        self.interrupted = True
-        self.write_summary()
-        self.done = True
-
-    def terminate(self) -> None:
-        """SIGTERM: as SIGINT."""
-        self.interrupt()
-
-    def housekeeping(self) -> None:
-        """run_node's spin loop: nothing periodic."""
-
-    def housekeeping_period(self) -> float:
-        """run_node's spin timeout in s."""
-        return HOUSEKEEPING_S
-
-    def set_up(self, imported_at: float) -> None:
-        """run_node's start-up mark: nothing to time."""
+    def summary(self) -> dict[str, Any]:
+        """Messages published (written at SIGINT / SIGTERM)."""
+        return {"node": NAME, "published": {self.pub.topic_name: self.published}}
 
 
 def main(args: list[str] | None = None) -> int:
     """Console script / `ros2 run roadheader_twin machine_emulator -r __ns:=/machine`."""
-    return run_node(MachineEmulatorNode, NAME, sys.argv if args is None else args)  # type: ignore[arg-type]
+    return run_node(MachineEmulatorNode, NAME, sys.argv if args is None else args)
 
 
 if __name__ == "__main__":

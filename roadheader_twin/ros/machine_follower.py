@@ -14,11 +14,9 @@ Parameters: the FollowerSettings fields (speed_range_rpm as [lo, hi]), `state_to
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from dataclasses import fields
-from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -30,7 +28,7 @@ from roadheader_twin_msgs.msg import MachineState, OperatingPoint
 from roadheader_twin import topics
 from roadheader_twin.io.wire.messages import header_fields
 from roadheader_twin.ros import qos
-from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
+from roadheader_twin.ros.common import ToolNode, run_node
 from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.params import ParameterError, declare_value, refuse_undeclared
 from roadheader_twin.telemetry.follower import (
@@ -74,17 +72,18 @@ def follower_settings(node: Node) -> FollowerSettings:
     return settings
 
 
-class MachineFollowerNode(Node):
-    """Thin node over Follower (module text); duck-typed for run_node like the monitor."""
+class MachineFollowerNode(ToolNode):
+    """Thin node over Follower (module text)."""
 
     def __init__(self) -> None:
-        super().__init__(NAME, namespace=topics.NAMESPACE)
+        super().__init__(NAME, topics.NAMESPACE)
         self.follower = Follower(follower_settings(self))
         self.values = {name: declare_value(self, name, d, text) for name, (d, text) in OWN.items()}
         refuse_undeclared(self)
         period = self.values["diagnostic_period_s"]
         if not (isinstance(period, float | int) and period > 0):
             raise ParameterError(f"parameter diagnostic_period_s = {period!r}: expected a number > 0")
+        self.summary_file = str(self.values["summary_file"])
         profile = qos.profile("block", False)
         self.pub_request = self.create_publisher(OperatingPoint, topics.relative(topics.OPERATING_POINT), profile)
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, profile)
@@ -93,9 +92,6 @@ class MachineFollowerNode(Node):
         self.create_timer(CHECK_PERIOD_S, self._check, clock=self.steady)
         self.create_timer(float(period), self._publish_diagnostics, clock=self.steady)
         self.level = self.follower.level(time.monotonic())
-        self.done = False
-        self.exit_code = 0
-        self.interrupted = False
         self.get_logger().info(
             f"following {self.resolve_topic_name(self.values['state_topic'])} -> "
             f"{self.pub_request.topic_name} (stale after {self.follower.settings.stale_after_s:g} s)"
@@ -129,37 +125,14 @@ class MachineFollowerNode(Node):
                 "last_request": None if last is None else dict(last.__dict__),
                 "level": LEVEL_NAMES[self.level], "reason": self.follower.reason}
 
-    def write_summary(self) -> None:
-        """summary() as JSON to summary_file (if set)."""
-        if self.values["summary_file"]:
-            path = Path(self.values["summary_file"])
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.summary(), indent=1))
-
-    def interrupt(self) -> None:
-        """SIGINT: last diagnostics, summary, stop."""
-        self.interrupted = True
+    def last_words(self) -> None:
+        """SIGINT / SIGTERM: the last diagnostics."""
         self._publish_diagnostics()
-        self.done = True
-
-    def terminate(self) -> None:
-        """SIGTERM: as SIGINT."""
-        self.interrupt()
-
-    def housekeeping(self) -> None:
-        """run_node's spin loop: the timers do the work."""
-
-    def housekeeping_period(self) -> float:
-        """run_node's spin timeout in s."""
-        return HOUSEKEEPING_S
-
-    def set_up(self, imported_at: float) -> None:
-        """run_node's start-up mark: nothing to time."""
 
 
 def main(args: list[str] | None = None) -> int:
     """Console script / `ros2 run roadheader_twin machine_follower`."""
-    return run_node(MachineFollowerNode, NAME, sys.argv if args is None else args)  # type: ignore[arg-type]
+    return run_node(MachineFollowerNode, NAME, sys.argv if args is None else args)
 
 
 if __name__ == "__main__":

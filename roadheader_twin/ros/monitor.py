@@ -20,11 +20,9 @@ marker (empty block) restarts the windows; the node runs until SIGINT.
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,7 +30,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # type: ignore[import-untyped]
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, OperatingPoint, RotorState, Spectrum
 from std_srvs.srv import Trigger
@@ -53,7 +50,7 @@ from roadheader_twin.monitor.speed import SpeedTrack
 from roadheader_twin.monitor.wire import condition_fields, diagnostic_array_fields, spectrum_fields, status_fields
 from roadheader_twin.monitor.zones import DEFAULT_TABLE, ZONE_TABLES
 from roadheader_twin.ros import qos
-from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
+from roadheader_twin.ros.common import ToolNode, run_node
 from roadheader_twin.ros.convert import to_msg
 from roadheader_twin.ros.params import declare_settings, pin_type, static_type
 
@@ -154,11 +151,11 @@ def settings_from(values: dict[str, Any], mesh_teeth: int) -> MonitorSettings:
     return settings
 
 
-class MonitorNode(Node):
+class MonitorNode(ToolNode):
     """Thin adapter over ConditionMonitor (see the module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__(NAME, namespace=NAMESPACE)
+        super().__init__(NAME, NAMESPACE)
         self.values: dict[str, Any] = {}
         for name, (default, text) in MONITOR_PARAMS.items():  # first: declare_settings refuses undeclared ones
             descriptor = ParameterDescriptor(description=text, dynamic_typing=True)
@@ -168,13 +165,11 @@ class MonitorNode(Node):
             except ValueError as error:
                 raise MonitorSettingsError(f"parameter {name} = {value!r}: {error}") from None
         self.settings = declare_settings(self)
+        self.summary_file = self.settings.summary_file
         config = self.settings.config
         self.speed_rpm = config.drive.speed_rpm
         self.speed = SpeedTrack(config.drive.speed_rpm)  # nominal speed over sim time (operating_point/applied)
         self.tachometer = False  # True once a RotorState arrived
-        self.exit_code = 0
-        self.done = False
-        self.interrupted = False
         self.monitor = ConditionMonitor(settings_from(self.values, config.rotor.spline_teeth))
         for name, (default, text) in MONITOR_PARAMS.items():  # checked: from now on statically typed
             pin_type(self, name, self.values[name], static_type(default), text, MONITOR_RANGES.get(name))
@@ -321,38 +316,14 @@ class MonitorNode(Node):
             "events": self.events,
         }
 
-    def write_summary(self) -> None:
-        """Write summary() as JSON to the `summary_file` parameter, if set."""
-        if self.settings.summary_file:
-            path = Path(self.settings.summary_file)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.summary(), indent=1))
-
-    def interrupt(self) -> None:
-        """SIGINT: last diagnostics, summary, stop."""
-        self.interrupted = True
+    def last_words(self) -> None:
+        """SIGINT / SIGTERM: the last diagnostics."""
         self._publish_diagnostics()
-        self.write_summary()
-        self.done = True
-
-    def terminate(self) -> None:
-        """SIGTERM: as SIGINT (the monitor holds nothing that a drain would save)."""
-        self.interrupt()
-
-    def housekeeping(self) -> None:
-        """Called by run_node's spin loop; the monitor's timers do its periodic work."""
-
-    def housekeeping_period(self) -> float:
-        """run_node's spin timeout in s: the timers wake the loop, so the period only bounds signal handling."""
-        return HOUSEKEEPING_S
-
-    def set_up(self, imported_at: float) -> None:
-        """run_node's start-up mark: the monitor takes no part in the start-up handshake, nothing to time."""
 
 
 def main(args: list[str] | None = None) -> int:
     """Console script / `ros2 run roadheader_twin monitor`."""
-    return run_node(MonitorNode, NAME, args)  # type: ignore[arg-type]  # duck-typed: done, exit_code, interrupt, set_up
+    return run_node(MonitorNode, NAME, args)
 
 
 if __name__ == "__main__":

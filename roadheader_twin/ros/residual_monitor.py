@@ -26,7 +26,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-untyped]
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from roadheader_twin_msgs.msg import ConditionIndicators
 from std_srvs.srv import Trigger
@@ -39,7 +38,7 @@ from roadheader_twin.monitor.core import ChannelCondition
 from roadheader_twin.monitor.residuals import ChannelPair, PairResidual, ResidualMonitor, parse_pairs
 from roadheader_twin.monitor.wire import diagnostic_array_fields
 from roadheader_twin.ros import qos
-from roadheader_twin.ros.common import HOUSEKEEPING_S, run_node
+from roadheader_twin.ros.common import ToolNode, run_node
 from roadheader_twin.ros.convert import to_msg
 
 NAME = "residual_monitor"
@@ -105,11 +104,11 @@ def residual_status(node: str, pair: ChannelPair, r: PairResidual | None, stale_
             "hardware_id": pair.machine, "values": values}
 
 
-class ResidualMonitorNode(Node):
+class ResidualMonitorNode(ToolNode):
     """Thin adapter over ResidualMonitor (see the module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__(NAME, namespace=NAMESPACE)
+        super().__init__(NAME, NAMESPACE)
         self.values = {
             name: self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
             for name, (default, text) in PARAMS.items()
@@ -125,7 +124,6 @@ class ResidualMonitorNode(Node):
             raise BaselineError(f"parameters deadband / min_duration_s: {problem}")
         self.residuals = ResidualMonitor(pairs, baseline, template)
         self.band_edges = baseline.band_edges_hz
-        self.exit_code, self.done, self.interrupted = 0, False, False
         self.rotation_hz = float("nan")
         in_qos = qos.keep_all_reliable() if self.values["reliable_input"] else qos_profile_sensor_data
         self.create_subscription(ConditionIndicators, self.values["twin_condition"], self._on_twin, in_qos)
@@ -180,33 +178,14 @@ class ResidualMonitorNode(Node):
 
     # ------------------------------------------------------------------------------------------- run_node
 
-    def write_summary(self) -> None:
-        """run_node's hook: nothing is summarised."""
-
-    def interrupt(self) -> None:
-        """SIGINT: last diagnostics, stop."""
-        self.interrupted = True
+    def last_words(self) -> None:
+        """SIGINT / SIGTERM: the last diagnostics (no summary file)."""
         self._publish_diagnostics()
-        self.done = True
-
-    def terminate(self) -> None:
-        """SIGTERM: as SIGINT."""
-        self.interrupt()
-
-    def housekeeping(self) -> None:
-        """run_node's spin hook: the timers do the periodic work."""
-
-    def housekeeping_period(self) -> float:
-        """run_node's spin timeout in s."""
-        return HOUSEKEEPING_S
-
-    def set_up(self, imported_at: float) -> None:
-        """run_node's start-up mark: no handshake."""
 
 
 def main(args: list[str] | None = None) -> int:
     """Console script / `ros2 run roadheader_twin residual_monitor`."""
-    return run_node(ResidualMonitorNode, NAME, args)  # type: ignore[arg-type]  # duck-typed like the monitor
+    return run_node(ResidualMonitorNode, NAME, args)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """What a node process loads before it can start: only the libraries its node needs (docs/BENCHMARKS.md, start-up).
 
 Importing is most of a node's start-up (seconds under load): numba costs 0.25 s of CPU to import and 0.35 s to
-load its first cached kernel, scipy.signal 0.6 s (it pulls in scipy.stats, optimize, sparse, interpolate).
+load its first cached kernel, scipy.signal 0.6 s (1.5 s since scipy 1.17: it pulls in scipy.stats, optimize,
+sparse, interpolate; the sensor's anti-alias filter does without it, core/antialias.py).
 Each case imports one module in a fresh interpreter and lists which heavy libraries ended up in sys.modules.
 """
 
@@ -38,7 +39,7 @@ STATEMENTS = {
     # kernel loads, scipy.linalg for its BLAS)
     "roadheader_twin.ros.rotor_simulator": "import roadheader_twin.ros.rotor_simulator",
     "roadheader_twin.ros.load_generator": "import roadheader_twin.ros.load_generator",
-    # scipy.signal yes (the anti-alias filter), numba no: nothing of the sensor chain is compiled
+    # numba yes (the anti-alias section filter), scipy.signal no (core/antialias.py designs it without)
     "roadheader_twin.ros.virtual_accelerometer": "import roadheader_twin.ros.virtual_accelerometer",
     # neither numba nor scipy: bags in, bags out
     "roadheader_twin.ros.recorder": "import roadheader_twin.ros.recorder",
@@ -50,15 +51,7 @@ STATEMENTS = {
 ALLOWED = {
     "roadheader_twin.ros.rotor_simulator": {"numba", "scipy", "scipy.linalg", "rosbags", "rclpy"},
     "roadheader_twin.ros.load_generator": {"numba", "scipy", "scipy.linalg", "rosbags", "rclpy"},
-    "roadheader_twin.ros.virtual_accelerometer": {
-        "scipy",
-        "scipy.linalg",
-        "scipy.signal",
-        "scipy.stats",
-        "scipy.optimize",
-        "rosbags",
-        "rclpy",
-    },
+    "roadheader_twin.ros.virtual_accelerometer": {"numba", "scipy", "scipy.linalg", "rosbags", "rclpy"},
     "roadheader_twin.ros.recorder": {"rosbags", "rclpy"},
     "roadheader_twin.ros.player": {"rosbags", "rclpy"},
     "roadheader_twin.cli": set(),
@@ -78,7 +71,7 @@ def loaded_after(statement: str) -> set[str]:
 
 def test_the_probe_sees_what_a_module_loads() -> None:
     assert loaded_after("import roadheader_twin.core.model.loads") >= {"numba", "scipy"}
-    assert "scipy.signal" in loaded_after("import roadheader_twin.core.sensor")
+    assert "scipy.signal" in loaded_after("import roadheader_twin.analysis.spectra")
     assert "numba" not in loaded_after("import roadheader_twin.core.model.step_control")  # the model only when used
 
 
