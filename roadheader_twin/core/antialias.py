@@ -120,6 +120,12 @@ def _sosfilt_in_place(sos: FloatArray, x: FloatArray, zi: FloatArray) -> None:  
             x[i, n] = x_cur
 
 
+def load_filter() -> None:
+    """Load (or compile) the section filter's kernel now: a node does it in its set-up, before it confirms its
+    readers, so that numba's cache load (seconds on a loaded machine) never stalls the stream."""
+    sosfilt(np.zeros((1, 6)), np.zeros((1, 1)), np.zeros((1, 1, 2)))
+
+
 def sosfilt(sos: FloatArray, x: FloatArray, zi: FloatArray) -> tuple[FloatArray, FloatArray]:
     """scipy.signal.sosfilt(sos, x, axis=-1, zi=zi) for x (signals, samples) and zi (sections, signals, 2):
     (filtered x, final zi), new arrays."""

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.core.antialias import butter_lowpass_sos, sosfilt, sosfilt_zi
+from roadheader_twin.core.antialias import butter_lowpass_sos, load_filter, sosfilt, sosfilt_zi
 from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.core.channels import SensorChannel
 from roadheader_twin.errors import ConfigError
@@ -85,6 +85,7 @@ class VirtualAccelerometer:
         self.step_ratio = (1.0 / input_period) / config.sample_rate  # input samples per sensor sample
         cutoff = config.cutoff_ratio * config.sample_rate
         self.sos = butter_lowpass_sos(8, cutoff, 1.0 / input_period)  # scipy.signal.butter's, bit for bit
+        load_filter()  # its kernel loaded here, in the node's set-up, not at the first block
         self.sensors = channels
         self.channels = tuple(
             SensorChannelInfo(
