@@ -64,7 +64,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             if engine.dashboard_link:
                 print(f"sweep: Dask dashboard {engine.dashboard_link}", file=sys.stderr)
 
-        outcome = run_sweep(table, out, engine, target_sem=args.target_sem, on_start=on_start)
+        outcome = run_sweep(
+            table, out, engine, target_sem=args.target_sem, on_start=on_start, close_engine_early=True
+        )
     counts = outcome.summary["runs"]
     print(
         f"{counts['total']} runs: {counts['ok']} ok, {counts['diverged']} diverged, {counts['failed']} failed "

@@ -75,6 +75,8 @@ class SweepEngine:
         self.compile_on_start = compile_on_start
         self._cluster: LocalCluster | None = None
         self._client: Client | None = None
+        self._closer: threading.Thread | None = None  # close_in_background's thread
+        self._close_error: BaseException | None = None
 
     @property
     def client(self) -> Client:
@@ -112,7 +114,31 @@ class SweepEngine:
     ) -> None:
         self.close()
 
+    def close_in_background(self) -> None:
+        """Start close() in a thread: the driver writes the results while the workers shut down (a serial part
+        of the sweep, ~1 s quiet); close() then waits for it and raises what it raised."""
+        if self._closer is None and (self._client is not None or self._cluster is not None):
+            self._closer = threading.Thread(target=self._close_capturing, name="sweep-engine-close", daemon=True)
+            self._closer.start()
+
+    def _close_capturing(self) -> None:
+        try:
+            self._close_now()
+        except BaseException as error:  # raised again by close() in the driver's thread
+            self._close_error = error
+
     def close(self) -> None:
+        """Disconnect; stop the embedded cluster (an external one keeps running); after close_in_background,
+        wait for it."""
+        if self._closer is not None:
+            self._closer.join()
+            self._closer = None
+            error, self._close_error = self._close_error, None
+            if error is not None:
+                raise error
+        self._close_now()
+
+    def _close_now(self) -> None:
         """Disconnect; stop the embedded cluster (an external one keeps running).
 
         The embedded cluster's logs are silenced first: its workers otherwise report the scheduler going away

@@ -10,7 +10,9 @@ DIR/timeseries/     with --keep-timeseries: RUN_KEY/timeseries.npz per run (work
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -111,6 +113,19 @@ def write_results(
     return rows, data, files
 
 
+def preload_report() -> threading.Thread:
+    """Import the report's modules (matplotlib: ~0.5 s of CPU quiet) in a thread while the runs compute; the
+    driver only waits then, and write_report finds them loaded. A failure shows at the real import."""
+
+    def load() -> None:
+        with contextlib.suppress(Exception):
+            import roadheader_twin.sweep.report  # noqa: F401
+
+    thread = threading.Thread(target=load, name="sweep-report-import", daemon=True)
+    thread.start()
+    return thread
+
+
 def run_sweep(
     table: RunTable,
     out_dir: Path,
@@ -120,17 +135,24 @@ def run_sweep(
     progress: bool = True,
     report: bool = True,
     on_start: Callable[[int, int], None] | None = None,
+    close_engine_early: bool = False,
 ) -> SweepOutcome:
     """Run the missing runs of `table` into `out_dir` and write every result file.
 
-    On Ctrl-C the finished rows are written (runs.parquet, summary.json) before KeyboardInterrupt goes on."""
+    close_engine_early: once the runs are in, shut the engine down in the background while the results are
+    written (the caller's `with` waits for it). On Ctrl-C the finished rows are written (runs.parquet,
+    summary.json) before KeyboardInterrupt goes on."""
     start = time.perf_counter()
     store = RunStore(out_dir, row_schema(table))
     write_json(out_dir / MANIFEST, manifest(table))
+    if report:
+        preload_report()
     try:
         stored, computed, reused = compute_rows(table, store, engine, progress=progress, on_start=on_start)
     except KeyboardInterrupt:
         write_results(table, store, store.load(), out_dir, target_sem, report=False)
         raise
+    if close_engine_early:
+        engine.close_in_background()
     rows, data, files = write_results(table, store, stored, out_dir, target_sem, report)
     return SweepOutcome(rows, data, computed, reused, time.perf_counter() - start, files)

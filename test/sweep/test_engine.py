@@ -19,6 +19,7 @@ from sweep_helpers import deterministic, small_table, twin
 
 from roadheader_twin.sweep.api import evaluate, evaluate_table
 from roadheader_twin.sweep.engine import SweepEngine
+from roadheader_twin.sweep.runner import run_sweep
 from roadheader_twin.sweep.store import read_runs
 from roadheader_twin.sweep.task import Row
 
@@ -155,3 +156,20 @@ def test_sweep_on_a_real_scheduler_with_two_worker_processes(
     assert f"to compute on 2 workers of scheduler {dask_cluster}" in done.stderr
     rows: list[dict[str, Any]] = read_runs(out)
     assert [deterministic(r) for r in rows] == [deterministic(r) for r in reference_rows]
+
+
+def test_the_engine_closes_while_the_results_are_written(reference_rows: list[Row], tmp_path: Path) -> None:
+    """run_sweep(close_engine_early=True): the workers shut down in the background while runs.parquet, summary
+    and report are written; leaving the `with` waits for it, so no worker process outlives the sweep."""
+    table = small_table()
+    with SweepEngine(workers=1, dashboard=False) as engine:
+        pids = list(engine.client.run(os.getpid).values())
+        outcome = run_sweep(table, tmp_path, engine, progress=False, close_engine_early=True)
+    assert engine._closer is None and engine._client is None and engine._cluster is None
+    for pid in pids:
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+    assert (tmp_path / "report.html").stat().st_size > 10_000 and (tmp_path / "runs.parquet").is_file()
+    assert [deterministic(r) for r in read_runs(tmp_path)] == [deterministic(r) for r in reference_rows]
+    assert outcome.computed == len(table)
+    engine.close()  # idempotent
