@@ -17,7 +17,7 @@ from roadheader_twin.core.config import TwinConfig, output_period
 from roadheader_twin.core.dofs import dof_set
 from roadheader_twin.core.model.integrator import RotorDivergedError, RotorIntegrator, concatenate_states
 from roadheader_twin.core.model.loads import LoadGenerator
-from roadheader_twin.core.model.rotor import build_rotor
+from roadheader_twin.core.model.rotor import Rotor, build_rotor
 from roadheader_twin.core.model.scenario import ScenarioStep, apply_scenario
 from roadheader_twin.core.model.step_control import resolve_step
 from roadheader_twin.core.model.warmup import compile_kernels
@@ -93,8 +93,12 @@ def run(
     random: bool = True,
     progress: Callable[[float, float], None] | None = None,
     scenario: Sequence[ScenarioStep] = (),
+    rotor: Rotor | None = None,
 ) -> SimulationResult:
     """Simulate warm-up + duration seconds; progress(sim_time, total) is called after every block.
+
+    rotor: build_rotor(config) built already (a sweep worker reuses it for every seed of a point: its static
+    equilibrium is 0.1-0.5 s of CPU); by default built here.
 
     scenario: operating-point changes during the run (S-O5, S-O6; ConfigError if the model cannot run one);
     the load generator and the integrator each hold the same changes, as the nodes do.
@@ -102,7 +106,7 @@ def run(
     A diverging run stops at the failing step, in whichever block: the result keeps everything computed
     until then (the initial state at least) and carries the error in `diverged`.
     """
-    rotor = build_rotor(config)
+    rotor = build_rotor(config) if rotor is None else rotor
     config = resolve_step(config, rotor)
     result = SimulationResult(config=config, seed=seed, duration=duration, random=random)
     integrator = RotorIntegrator(config, rotor)

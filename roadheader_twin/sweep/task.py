@@ -28,6 +28,7 @@ from roadheader_twin.analysis.peaks import find_psd_peaks
 from roadheader_twin.analysis.spectra import welch_psd
 from roadheader_twin.core.channels import Channel, sensor_channels
 from roadheader_twin.core.config import TwinConfig, load_config
+from roadheader_twin.core.model.rotor import Rotor, build_rotor
 from roadheader_twin.core.records import acceleration_channels
 from roadheader_twin.core.simulate import SimulationResult, run
 from roadheader_twin.errors import TwinError
@@ -89,10 +90,20 @@ def _config(condition: str, overrides: tuple[str, ...]) -> TwinConfig:
     return load_config(condition, overrides)
 
 
+@functools.lru_cache(maxsize=8)
+def _rotor(condition: str, overrides: tuple[str, ...]) -> Rotor:
+    """The model of one point, built once per worker process: the seeds of a sweep point or of a calibration
+    evaluation share it (its static equilibrium is 0.1-0.5 s of CPU, ~10 % of a 20 s run). Its matrices are
+    read-only: a run that wrote into them would fail, not change the next seed's model."""
+    rotor = build_rotor(_config(condition, overrides))
+    for matrix in (rotor.mass, rotor.stiffness, rotor.damping):
+        matrix.setflags(write=False)
+    return rotor
+
+
 @functools.cache
 def warm_up() -> float:
     """Compile (or load from the cache) every kernel in this process, once; returns the seconds it took."""
-    from roadheader_twin.core.model.rotor import build_rotor
     from roadheader_twin.core.model.step_control import resolve_step
     from roadheader_twin.core.model.warmup import compile_kernels
 
@@ -175,8 +186,10 @@ def evaluate_run(settings: SweepSettings, spec: RunSpec) -> Row:
     start = time.perf_counter()
     row = empty_row(spec, "ok", "")
     try:
-        config = _config(settings.condition, tuple(settings.run_overrides(spec.param_dict())))
-        result = run(config, spec.seed, settings.duration, random=settings.random, scenario=settings.scenario)
+        overrides = tuple(settings.run_overrides(spec.param_dict()))
+        config = _config(settings.condition, overrides)
+        result = run(config, spec.seed, settings.duration, random=settings.random, scenario=settings.scenario,
+                     rotor=_rotor(settings.condition, overrides))
         measure(result, row)
         if settings.timeseries_dir is not None:
             from roadheader_twin.output import write_timeseries
