@@ -53,6 +53,7 @@ from typing import Any
 
 import rclpy
 import rclpy.logging
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -77,6 +78,7 @@ NODE_NAME = "recorder"
 DEFAULT_CONDITION = "fp6"  # the configuration whose sensor points are waited for without a config_file
 READY_FILE = ".recorder_ready"
 LOG_TIMES = ("stamp", "receive")
+TAKE_BATCH = 64  # messages a callback takes at once from its reader (take_queued)
 DRAIN_QUIET_S = 0.25  # s without a message after the producers left: the readers' caches are empty
 BACKLOG_LIMIT_S = 120.0  # s at most for that backlog (finite: its publishers are gone); ~700 messages/s loaded
 SWITCH_OVERLAP_S = 1.0  # s both subscriptions of a QoS switch stay alive (duplicates are dropped)
@@ -281,11 +283,15 @@ class Recorder(Node):
                 self.get_logger().warning(f"not recording {topic}: type {msgtype} unknown to the twin's typestore")
             return
         msg_class = bag_qos.message_class(msgtype)
+        own: list[Subscription[Any]] = []  # the callback's own subscription, set below
 
         def callback(data: bytes, info: MessageInfo) -> None:
             self.on_message(topic, data, info)
+            if own:
+                self.take_queued(topic, own[0])
 
         sub = self.create_subscription(msg_class, topic, callback, qos, raw=True)
+        own.append(sub)
         self.subscriptions_by_topic[topic] = (sub, qos)
         self.handshake.watch(sub)
         self._types[topic] = msgtype
@@ -349,6 +355,21 @@ class Recorder(Node):
         if not self.log.declared(name):
             self.log.declare(name, self._types[topic], self._offered(topic))
         self.log.write(name, data, info.get("received_timestamp") or time.time_ns())
+
+    def take_queued(self, topic: str, sub: Subscription[Any]) -> None:
+        """Write up to TAKE_BATCH more messages already in `sub`'s reader cache. Through the executor each
+        message costs a wait of its own, in which rclpy rebuilds and scans its wait set of every subscription,
+        timer and event handler: ~5x the take and the write, most of the recorder's CPU in a fast run (which
+        it shares with the stages on the machine's cores)."""
+        for _ in range(TAKE_BATCH):
+            try:
+                with sub.handle:
+                    taken: tuple[Any, MessageInfo] | None = sub.handle.take_message(sub.msg_type, sub.raw)
+            except InvalidHandle:  # retired meanwhile
+                return
+            if taken is None:
+                return
+            self.on_message(topic, taken[0], taken[1])
 
     def producers_left(self) -> bool:
         """True once no publisher is left on the recorded topics but /clock (global: another twin's player may
