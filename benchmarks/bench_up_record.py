@@ -10,6 +10,8 @@ first on PYTHONPATH, in a fresh interpreter, on a private ROS_DOMAIN_ID, and spl
               set-up, numba cache load, discovery, handshake)
   * streaming first block -> last block published (report.json stream_wall_s)
   * tail      last block -> command exit (nodes flush and exit, the recorder closes the bag, the report)
+and `cpu`: user + system CPU s of the whole process tree (the command, the recorder and the three stages:
+getrusage of the waited-for children), the figure that stays meaningful on a loaded machine.
 Medians over the rounds per tree; the load average before each run is printed (a shared machine: compare the
 trees' medians, not the absolute figures).
 """
@@ -19,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -37,6 +40,7 @@ def one_run(tree: Path, duration: float, domain: int) -> dict[str, Any]:
         env = {**os.environ, "PYTHONPATH": str(tree), "ROS_DOMAIN_ID": str(domain),
                "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
         load = os.getloadavg()[0]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.time()
         proc = subprocess.run(
             [sys.executable, "-m", "roadheader_twin.cli", "up", "--condition", "fp6", "--duration", str(duration),
@@ -44,6 +48,8 @@ def one_run(tree: Path, duration: float, domain: int) -> dict[str, Any]:
             env=env, capture_output=True, text=True, check=False, cwd=tree,
         )
         t_end = time.time()
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         if proc.returncode != 0:
             raise RuntimeError(f"{tree}: exit {proc.returncode}: {proc.stdout[-500:]} {proc.stderr[-500:]}")
         logs = out / "logs"
@@ -52,7 +58,7 @@ def one_run(tree: Path, duration: float, domain: int) -> dict[str, Any]:
         last = max(s["wall_last_publish"] for s in summaries.values())
         imported = max(s["wall_imported"] for s in summaries.values())
         return {"load": load, "total": t_end - t0, "startup": first - t0, "imports": imported - t0,
-                "streaming": last - first, "tail": t_end - last}
+                "streaming": last - first, "tail": t_end - last, "cpu": cpu}
 
 
 def main() -> None:
@@ -70,7 +76,7 @@ def main() -> None:
             results[tree].append(row)
             print(f"round {r + 1} {tree}: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()), flush=True)
     print(f"\nmedians over {args.rounds} rounds (s):")
-    keys = ("total", "startup", "imports", "streaming", "tail", "load")
+    keys = ("total", "startup", "imports", "streaming", "tail", "cpu", "load")
     print(f"  {'tree':40s} " + " ".join(f"{k:>9s}" for k in keys))
     for tree, rows in results.items():
         print(f"  {tree!s:40s} " + " ".join(f"{statistics.median(r[k] for r in rows):9.2f}" for k in keys))
