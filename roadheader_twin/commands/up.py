@@ -82,7 +82,7 @@ def cmd_up(args: argparse.Namespace) -> int:
     if math.isfinite(args.duration):  # a finite run's pick loads are drawn at once by the load generator
         from roadheader_twin.checks import check_memory
         from roadheader_twin.core.config import load_config
-        from roadheader_twin.core.simulate import factor_bytes
+        from roadheader_twin.core.config.sizing import factor_bytes
 
         check_memory(factor_bytes(load_config(args.condition, args.overrides), args.duration),
                      f"--duration {args.duration:g}", "the load generator draws a finite run's pick loads at "

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from roadheader_twin.core.blocks import LOAD_BLOCK_SAMPLES, LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, output_period
+from roadheader_twin.core.config.sizing import factor_bytes
 from roadheader_twin.core.dofs import dof_set
 from roadheader_twin.core.model.integrator import RotorDivergedError, RotorIntegrator, concatenate_states
 from roadheader_twin.core.model.loads import LoadGenerator
@@ -62,7 +63,6 @@ class SimulationResult:
 
 
 STATE_COPIES = 3  # a run's states live as blocks, as their concatenation (SimulationResult.state) and in np.savez
-FACTOR_BYTES = 16  # per pick and load sample: the z and y factors (float32) and their float64 intermediates
 LOAD_SAMPLE_BYTES = 64  # per load sample: Ra, Rb, Rc, M, engaged and the two factor columns of the LoadBlocks
 RUN_BASE_BYTES = 50e6  # what any run holds besides its records (traced: ~19 MB for fp6)
 
@@ -77,13 +77,6 @@ def run_memory_bytes(config: TwinConfig, duration: float) -> float:
     sensor_bytes = config.sensor.sample_rate * len(sensor_channels(config)) * 8 * 2
     per_s = state_bytes / output_period(config) + LOAD_SAMPLE_BYTES / config.load.dt + sensor_bytes
     return RUN_BASE_BYTES + total * per_s + factor_bytes(config, duration)
-
-
-def factor_bytes(config: TwinConfig, duration: float) -> float:
-    """Bytes of the random pick-load factors a finite run of warm-up + `duration` s draws at once (A-N4, A-N5):
-    what the load generator holds, offline and in the load_generator node."""
-    total = config.integrator.warmup + duration
-    return total / config.load.dt * config.head.lines * config.head.helices * FACTOR_BYTES
 
 
 def run(

@@ -47,6 +47,11 @@ STATEMENTS = {
     # the command line: its parser, with every subcommand registered (--help, up), loads none of them (rosbags:
     # only the bag commands' handlers)
     "roadheader_twin.cli": "import roadheader_twin.cli; roadheader_twin.cli.build_parser()",
+    # `up` before its nodes start: the bring-up and the load generator's memory check (core.config.sizing, not
+    # core.simulate, which loads the model, numba and the sensor)
+    "roadheader_twin.commands.up": "import roadheader_twin.commands.up, roadheader_twin.ros.bringup\n"
+    "from roadheader_twin.core.config import load_config\nfrom roadheader_twin.core.config.sizing import factor_bytes\n"
+    "factor_bytes(load_config('fp6'), 20.0)",
 }
 ALLOWED = {
     "roadheader_twin.ros.rotor_simulator": {"numba", "scipy", "scipy.linalg", "rosbags", "rclpy"},
@@ -55,6 +60,7 @@ ALLOWED = {
     "roadheader_twin.ros.recorder": {"rosbags", "rclpy"},
     "roadheader_twin.ros.player": {"rosbags", "rclpy"},
     "roadheader_twin.cli": set(),
+    "roadheader_twin.commands.up": set(),
 }
 
 
