@@ -2,7 +2,8 @@
 and in the virtual_accelerometer node.
 
 Per channel: an 8th-order Butterworth anti-alias low-pass (corner cutoff_ratio * sample_rate) run on the
-rotor's recorded accelerations (10 kHz, A-N7) with its state kept between blocks, then linear interpolation at
+rotor's recorded accelerations (10 kHz, A-N7) with its state kept between blocks (core/antialias.py: scipy.signal's
+butter and sosfilt, bit for bit, without its 1.5 s import), then linear interpolation at
 the acquisition instants k / sample_rate, then white noise of the configured density. The sensor sits on the
 configured sensor points (channels.sensor_channels): by default the rotating DOFs of eq 22 (cutting head, front
 and rear spindle mass); the paper's sensors sat on the non-rotating cantilever shell (MODEL.md section 3), which
@@ -21,8 +22,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import butter, cont2discrete, lfilter, lfilter_zi, sosfilt, sosfilt_zi
 
+from roadheader_twin.core.antialias import butter_lowpass_sos, load_filter, sosfilt, sosfilt_zi
 from roadheader_twin.core.blocks import SensorBlock, SensorChannelInfo, StateBlock
 from roadheader_twin.core.channels import SensorChannel
 from roadheader_twin.errors import ConfigError
@@ -74,6 +75,8 @@ def mount_filter(mount_hz: float, zeta: float, input_period: float) -> tuple[Flo
     """(b, a) of the mounted resonance H(s) = w_n^2 / (s^2 + 2 zeta w_n s + w_n^2), w_n = 2 pi mount_hz, for
     inputs every input_period s, first-order hold: exact for a piecewise-linear input (S-HF3); H(0) = 1."""
     wn = 2.0 * math.pi * mount_hz
+    from scipy.signal import cont2discrete  # only with the mount resonance: the default sensor skips the import
+
     num, den, _ = cont2discrete(([wn * wn], [1.0, 2.0 * zeta * wn, wn * wn]), input_period, method="foh")
     b = np.asarray(num, dtype=np.float64).ravel()
     a = np.asarray(den, dtype=np.float64).ravel()
@@ -98,7 +101,8 @@ class VirtualAccelerometer:
         check_sample_rate(config, input_period)
         self.step_ratio = (1.0 / input_period) / config.sample_rate  # input samples per sensor sample
         cutoff = config.cutoff_ratio * config.sample_rate
-        self.sos = butter(8, cutoff, btype="low", fs=1.0 / input_period, output="sos")
+        self.sos = butter_lowpass_sos(8, cutoff, 1.0 / input_period)  # scipy.signal.butter's, bit for bit
+        load_filter()  # its kernel loaded here, in the node's set-up, not at the first block
         self.mount = mount_filter(config.mount_hz, config.mount_zeta, input_period) if config.mount_hz > 0 else None
         self._mount_zi: FloatArray | None = None
         self.sensors = channels
@@ -131,13 +135,15 @@ class VirtualAccelerometer:
             raise ValueError(f"state block starts at {states.first_index}, expected {self._next_input}")
         x = np.array([c.values(states.qdd) for c in self.sensors])
         if self.mount is not None:  # S-HF3: the mounted resonance acts on the acceleration before the electronics
+            from scipy.signal import lfilter, lfilter_zi  # imported by mount_filter already
+
             b, a = self.mount
             if self._mount_zi is None:  # settled on the first sample (H(0) = 1), as the anti-alias filter
                 self._mount_zi = lfilter_zi(b, a)[None, :] * x[:, :1]
             x, self._mount_zi = lfilter(b, a, x, axis=-1, zi=self._mount_zi)
         if self._zi is None:
             self._zi = sosfilt_zi(self.sos)[:, None, :] * x[None, :, 0, None]
-        y, self._zi = sosfilt(self.sos, x, axis=-1, zi=self._zi)
+        y, self._zi = sosfilt(self.sos, x, self._zi)
         base = self._next_input
         if self._last is not None:
             y = np.concatenate([self._last[:, None], y], axis=1)

@@ -14,10 +14,11 @@ from dataclasses import dataclass, field
 from roadheader_twin.core.blocks import LOAD_BLOCK_SAMPLES, LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, output_period
+from roadheader_twin.core.config.sizing import factor_bytes
 from roadheader_twin.core.dofs import dofs_of
 from roadheader_twin.core.model.integrator import RotorDivergedError, RotorIntegrator, concatenate_states
 from roadheader_twin.core.model.loads import LoadGenerator
-from roadheader_twin.core.model.rotor import build_rotor
+from roadheader_twin.core.model.rotor import Rotor, build_rotor
 from roadheader_twin.core.model.scenario import ScenarioStep, apply_scenario
 from roadheader_twin.core.model.step_control import resolve_step
 from roadheader_twin.core.model.warmup import compile_kernels
@@ -62,7 +63,6 @@ class SimulationResult:
 
 
 STATE_COPIES = 3  # a run's states live as blocks, as their concatenation (SimulationResult.state) and in np.savez
-FACTOR_BYTES = 16  # per pick and load sample: the z and y factors (float32) and their float64 intermediates
 LOAD_SAMPLE_BYTES = 64  # per load sample: Ra, Rb, Rc, M, engaged and the two factor columns of the LoadBlocks
 RUN_BASE_BYTES = 50e6  # what any run holds besides its records (traced: ~19 MB for fp6)
 
@@ -79,13 +79,6 @@ def run_memory_bytes(config: TwinConfig, duration: float) -> float:
     return RUN_BASE_BYTES + total * per_s + factor_bytes(config, duration)
 
 
-def factor_bytes(config: TwinConfig, duration: float) -> float:
-    """Bytes of the random pick-load factors a finite run of warm-up + `duration` s draws at once (A-N4, A-N5):
-    what the load generator holds, offline and in the load_generator node."""
-    total = config.integrator.warmup + duration
-    return total / config.load.dt * config.head.lines * config.head.helices * FACTOR_BYTES
-
-
 def run(
     config: TwinConfig,
     seed: int,
@@ -94,8 +87,12 @@ def run(
     progress: Callable[[float, float], None] | None = None,
     scenario: Sequence[ScenarioStep] = (),
     keep_states: bool = True,
+    rotor: Rotor | None = None,
 ) -> SimulationResult:
     """Simulate warm-up + duration seconds; progress(sim_time, total) is called after every block.
+
+    rotor: build_rotor(config) built already (a sweep worker reuses it for every seed of a point: its static
+    equilibrium is 0.1-0.5 s of CPU); by default built here.
 
     scenario: operating-point changes during the run (S-O5, S-O6; ConfigError if the model cannot run one);
     the load generator and the integrator each hold the same changes, as the nodes do.
@@ -105,7 +102,7 @@ def run(
     keep_states False: the rotor states go to the sensor and are then dropped (`states` stays empty), for runs
     whose record is fast (the high-frequency path's 40 kHz, S-HF4) and only the sensor is wanted.
     """
-    rotor = build_rotor(config)
+    rotor = build_rotor(config) if rotor is None else rotor
     config = resolve_step(config, rotor)
     result = SimulationResult(config=config, seed=seed, duration=duration, random=random)
     integrator = RotorIntegrator(config, rotor)
