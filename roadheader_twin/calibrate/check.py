@@ -8,20 +8,27 @@ seeds (root of the mean of the runs' mean squares), the mean of the runs' maxima
 `sem_ln_rms` is the standard error of ln RMS from the seeds (s / sqrt(N) of the runs' ln RMS), the
 uncertainty a check against a tolerance has to allow for. Used by the shipped condition's test and by
 benchmarks/check_condition.py (the figures in docs/calibration.md, "The shipped condition").
+
+`table3_check(condition, seeds, duration)` does the same for Table 3: the seed-mean Welch PSD (A-N8, 0.25 Hz)
+of every channel paired with Table 3, its peaks (analysis.peaks, prominence 3 dB) and which Table 3 points have
+a twin peak within one E-T8 bin (0.6514 Hz; each twin peak explains one point), as the calibration reports it.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from roadheader_twin.calibrate.features import measure_channel
+from roadheader_twin.analysis.peaks import PeakMatch, find_psd_peaks, match_peaks
+from roadheader_twin.analysis.spectra import DEFAULT_RESOLUTION_HZ
+from roadheader_twin.calibrate.features import measure_channel, record_psd
 from roadheader_twin.calibrate.targets import PAPER, load_targets
+from roadheader_twin.core.channels import Channel, Spectrum
 from roadheader_twin.core.channels import sensor_channels
-from roadheader_twin.core.config import load_config
+from roadheader_twin.core.config import TwinConfig, load_config
 from roadheader_twin.core.records import acceleration_channels
 from roadheader_twin.core.simulate import run
 from roadheader_twin.sweep.design import STEP_DEFAULT
@@ -50,24 +57,79 @@ class ChannelCheck:
         return self.max_abs / self.paper_max - 1.0
 
 
-def table2_check(condition: str, seeds: Sequence[int], duration: float) -> list[ChannelCheck]:
-    """Run `condition` for each seed (`duration` s analysed, accelerated step) and set it against Table 2."""
-    config = load_config(condition, [STEP_DEFAULT])
-    targets = load_targets(config, PAPER, {}, duration)
-    wanted = {t.channel: t for t in targets.channels if t.rms is not None and t.max_abs is not None}
-    per_seed: dict[str, list[tuple[float, float]]] = {name: [] for name in wanted}
+def channel_records(config: TwinConfig, seeds: Sequence[int], duration: float,
+                    names: Iterable[str]) -> dict[str, list[Channel]]:
+    """The records of the channels `names`, one per seed (`duration` s analysed), or RuntimeError if a run diverges."""
+    out: dict[str, list[Channel]] = {name: [] for name in names}
     for seed in seeds:
         result = run(config, seed, duration)
         if result.diverged is not None:
-            raise RuntimeError(f"{condition}, seed {seed}: diverged ({result.diverged})")
+            raise RuntimeError(f"{config.condition}, seed {seed}: diverged ({result.diverged})")
         for channel in acceleration_channels(result.state(), result.warmup, sensor_channels(result.config)):
-            if channel.name in wanted:
-                row = measure_channel(channel, wanted[channel.name].features(), 0.5)
-                per_seed[channel.name].append((float(row["rms"]), float(row["max"])))  # type: ignore[arg-type]
+            if channel.name in out:
+                out[channel.name].append(channel)
+    return out
+
+
+def check_config(condition: str, overrides: Sequence[str] = ()) -> TwinConfig:
+    """The condition at the calibration's accelerated step, with `--set` overrides."""
+    return load_config(condition, [STEP_DEFAULT, *overrides])
+
+
+def table2_check(condition: str, seeds: Sequence[int], duration: float, overrides: Sequence[str] = (),
+                 records: dict[str, list[Channel]] | None = None) -> list[ChannelCheck]:
+    """Run `condition` for each seed (`duration` s analysed, accelerated step) and set it against Table 2
+    (`records`: the runs of channel_records, to reuse them)."""
+    config = check_config(condition, overrides)
+    targets = load_targets(config, PAPER, {}, duration)
+    wanted = {t.channel: t for t in targets.channels if t.rms is not None and t.max_abs is not None}
+    if records is None:
+        records = channel_records(config, seeds, duration, wanted)
     checks = []
     for name, target in wanted.items():
-        rms, peak = np.array(per_seed[name]).T
+        rows = [measure_channel(channel, target.features(), 0.5) for channel in records[name]]
+        rms, peak = np.array([(float(r["rms"]), float(r["max"])) for r in rows]).T  # type: ignore[arg-type]
         sem = float(np.std(np.log(rms), ddof=1) / math.sqrt(len(rms))) if len(rms) > 1 else math.inf
         checks.append(ChannelCheck(name, target.label, float(target.rms), float(target.max_abs),  # type: ignore[arg-type]
                                    float(np.sqrt(np.mean(rms**2))), float(np.mean(peak)), sem))
     return checks
+
+MAX_TWIN_PEAKS = 20  # as the calibration report (calibrate/outputs/summary.py)
+
+
+@dataclass(frozen=True)
+class Table3Check:
+    """One Table 3 channel of a condition: its points and the twin peak within one bin of each (or None)."""
+
+    channel: str
+    label: str
+    matches: tuple[PeakMatch, ...]
+
+    @property
+    def explained_hz(self) -> list[float]:
+        """The Table 3 frequencies with a twin peak within one bin."""
+        return [m.reference.frequency for m in self.matches if m.twin is not None]
+
+    @property
+    def unexplained_hz(self) -> list[float]:
+        """The Table 3 frequencies without one."""
+        return [m.reference.frequency for m in self.matches if m.twin is None]
+
+
+def table3_check(condition: str, seeds: Sequence[int], duration: float, overrides: Sequence[str] = (),
+                 records: dict[str, list[Channel]] | None = None) -> list[Table3Check]:
+    """Run `condition` for each seed and match the seed-mean PSD's peaks of each Table 3 channel (one bin)."""
+    config = check_config(condition, overrides)
+    targets = load_targets(config, PAPER, {}, duration)
+    wanted = {t.channel: t for t in targets.channels if t.peaks}
+    if records is None:
+        records = channel_records(config, seeds, duration, wanted)
+    out = []
+    for name, target in wanted.items():
+        psds = [record_psd(channel, DEFAULT_RESOLUTION_HZ) for channel in records[name]]
+        first = psds[0]
+        mean = Spectrum(name, first.point, first.direction, first.unit, first.frequencies,
+                        np.mean([p.values for p in psds], axis=0), first.kind)
+        peaks = find_psd_peaks(mean, max_peaks=MAX_TWIN_PEAKS)
+        out.append(Table3Check(name, target.label, tuple(match_peaks(target.peaks, peaks, float(targets.bin_hz or 0.0)))))
+    return out
