@@ -132,6 +132,23 @@ shell:                   # the cantilever shell under the bearings' outer rings 
                          # the boom mode at ~9 Hz, the 8-9 Hz peak of the paper's Table 3 [S-H1]
   xi_s: 0.05             # -, boom damping ratio: welded steel with bolted joints and hydraulic cylinders [S-H3]
   length: 3.0            # m, arm length from the slewing pivot to the spline end (cantilever shape, S-H4)
+  boom:                  # the arm as a modal model (docs/model.md S-B1..S-B5); off; on: m_s, k_s, xi_s unused
+    enabled: false       # false: the one lumped mode above (every result bit-identical) [S-B1]
+    # each mode: frequency Hz of the arm without the rotor (0: left out), modal mass kg at the spline end,
+    # damping ratio. Beam model (model/boom_beam.py): 3 m arm, 4000 kg/m, EI 1.8e8 N m^2, gear case 1100 kg,
+    # cylinders 2e7 N m/rad about the pivot (docs/model.md S-B5)
+    slew_hz: 3.3         # Hz, the arm turning about the turret on the slew cylinders (x) [S-B1]
+    slew_mass: 5100.0    # kg, rho A L / 3 + gear case [S-B1]
+    slew_xi: 0.05        # - [S-B2]
+    bend_x_hz: 11.25     # Hz, first bending, x (the clamped beam; = S-H1's k_s 2e7 N/m on m_s 4000 kg) [S-B1]
+    bend_x_mass: 4000.0  # kg [S-B1]
+    bend_x_xi: 0.05      # - [S-B2]
+    lift_hz: 3.3         # Hz, the arm turning about its lift pivot on the lift cylinders (y) [S-B1]
+    lift_mass: 5100.0    # kg [S-B1]
+    lift_xi: 0.05        # - [S-B2]
+    bend_y_hz: 11.25     # Hz, first bending, y [S-B1]
+    bend_y_mass: 4000.0  # kg [S-B1]
+    bend_y_xi: 0.05      # - [S-B2]
 
 # Virtual accelerometer channels <point>.<axis> (docs/model.md S-P1..S-P3): DOF weights (any DOF of
 # model/dofs.py: x1 y1 phi1 x2 y2 phi2 xh yh phih, and xs ys with the shell) or a body point

@@ -26,8 +26,7 @@ from roadheader_twin.analysis.peaks import PeakMatch, find_psd_peaks, match_peak
 from roadheader_twin.analysis.spectra import DEFAULT_RESOLUTION_HZ
 from roadheader_twin.calibrate.features import measure_channel, record_psd
 from roadheader_twin.calibrate.targets import PAPER, load_targets
-from roadheader_twin.core.channels import Channel, Spectrum
-from roadheader_twin.core.channels import sensor_channels
+from roadheader_twin.core.channels import Channel, Spectrum, sensor_channels
 from roadheader_twin.core.config import TwinConfig, load_config
 from roadheader_twin.core.records import acceleration_channels
 from roadheader_twin.core.simulate import run
@@ -131,5 +130,6 @@ def table3_check(condition: str, seeds: Sequence[int], duration: float, override
         mean = Spectrum(name, first.point, first.direction, first.unit, first.frequencies,
                         np.mean([p.values for p in psds], axis=0), first.kind)
         peaks = find_psd_peaks(mean, max_peaks=MAX_TWIN_PEAKS)
-        out.append(Table3Check(name, target.label, tuple(match_peaks(target.peaks, peaks, float(targets.bin_hz or 0.0)))))
+        matches = match_peaks(target.peaks, peaks, float(targets.bin_hz or 0.0))
+        out.append(Table3Check(name, target.label, tuple(matches)))
     return out

@@ -39,7 +39,7 @@ from roadheader_twin.core.blocks import SensorBlock, StateBlock
 from roadheader_twin.core.channels import Channel
 from roadheader_twin.core.channels import sensor_channels as configured_channels
 from roadheader_twin.core.config import TwinConfig, config_from_file, config_from_text, load_config
-from roadheader_twin.core.dofs import dof_set
+from roadheader_twin.core.model.boom import model_dofs
 from roadheader_twin.core.records import acceleration_channels, motion_channels
 from roadheader_twin.errors import BagError, ConfigError, DataFormatError
 from roadheader_twin.io.bag.metadata import CONFIG_KEY, METADATA_FILE, read_metadata
@@ -119,7 +119,7 @@ def _simulate_folder(run_dir: Path) -> TwinRun:
     if diverged:  # its record ends in the blow-up: statistics and spectra of it would describe the failure
         raise DataFormatError(run_dir / output.SUMMARY, f"the run diverged ({diverged}): not a record to compare "
                                                         "or export; run it again with a configuration that holds")
-    state, warmup = _timeseries(run_dir, dof_set(config.shell.enabled).n)
+    state, warmup = _timeseries(run_dir, model_dofs(config).n)
     seed, random_loads = summary.get("seed"), summary.get("random_loads")
     condition = _condition(config, run_dir, config_source).replace(
         warmup_s=warmup,

@@ -122,3 +122,38 @@ SHELL_DOFS = DofSet(
 def dof_set(shell: bool) -> DofSet:
     """The DOFs of the model with or without the cantilever shell (shell.enabled)."""
     return SHELL_DOFS if shell else ROTOR_DOFS
+
+
+def boom_dof_names(n_x: int, n_y: int) -> tuple[str, ...]:
+    """The boom's internal DOFs after x_s, y_s (S-B3): xb1.. of the x plane, then yb1.. of the y plane."""
+    return tuple(f"xb{k}" for k in range(1, n_x)) + tuple(f"yb{k}" for k in range(1, n_y))
+
+
+def structure_dofs(n_x: int, n_y: int) -> DofSet:
+    """The rotor on a cantilever structure of n_x, n_y modes per plane (shell.boom, S-B1 to S-B3).
+
+    x_s, y_s stay the spline end that both outer rings sit on (S-H2); each plane's other n - 1 modes add one
+    internal DOF each (indices 11.., x plane first), the realisation of boom.plane_matrices. (1, 1) is the
+    lumped shell, SHELL_DOFS itself. A later step (bearing housings) may add DOFs between the outer rings and
+    this structure: it takes this DofSet and returns a larger one.
+    """
+    if n_x < 1 or n_y < 1:
+        raise ValueError(f"a structure needs at least one mode per plane, got {n_x}, {n_y}")
+    if (n_x, n_y) == (1, 1):
+        return SHELL_DOFS
+    extra = boom_dof_names(n_x, n_y)
+    first = len(ALL_DOF_NAMES)
+    return DofSet(
+        ALL_DOF_NAMES + extra,
+        ALL_DOF_UNITS + ("m",) * len(extra),
+        np.concatenate([SHELL_DOFS.lateral, np.arange(first, first + len(extra))]).astype(np.int64),
+        SHELL_DOFS.bearing_rings,
+        SHELL_DOFS.bounded,
+        SHELL_DOFS.bounded_ref,
+    )
+
+
+def plane_dofs(dofs: DofSet, plane: int) -> tuple[int, ...]:
+    """The DOFs of the structure's x (plane 0) or y (plane 1) plane: the spline end first (S-B3)."""
+    prefix = ("xb", "yb")[plane]
+    return ((XS, YS)[plane], *tuple(i for i, name in enumerate(dofs.names) if name.startswith(prefix)))

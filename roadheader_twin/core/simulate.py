@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from roadheader_twin.core.blocks import LOAD_BLOCK_SAMPLES, LoadBlock, SensorBlock, StateBlock
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, output_period
-from roadheader_twin.core.dofs import dof_set
+from roadheader_twin.core.model.boom import model_dofs
 from roadheader_twin.core.model.integrator import RotorDivergedError, RotorIntegrator, concatenate_states
 from roadheader_twin.core.model.loads import LoadGenerator
 from roadheader_twin.core.model.rotor import build_rotor
@@ -49,7 +49,7 @@ class SimulationResult:
     def state(self) -> StateBlock:
         """Every recorded rotor state as one block."""
         period = self.config.integrator.dt * self.config.integrator.output_every
-        return concatenate_states(self.states, period, 0, dof_set(self.config.shell.enabled).n)
+        return concatenate_states(self.states, period, 0, model_dofs(self.config).n)
 
     def sensor_block(self) -> SensorBlock | None:
         """Every sensor sample as one block (None if the run produced none)."""
@@ -72,7 +72,7 @@ def run_memory_bytes(config: TwinConfig, duration: float) -> float:
     where a traced run holds ~19 MB + ~4 MB per s and the process ~9 MB more per s while it writes): rotor
     states at the output rate (A-N7), pick-load factors at load.dt (A-N4) and the sensor samples."""
     total = config.integrator.warmup + duration
-    n_dof = dof_set(config.shell.enabled).n
+    n_dof = model_dofs(config).n
     state_bytes = (3 * n_dof + 9) * 8 * STATE_COPIES  # q, qd, qdd, 4 bearing forces, 4 head loads, iterations
     sensor_bytes = config.sensor.sample_rate * len(sensor_channels(config)) * 8 * 2
     per_s = state_bytes / output_period(config) + LOAD_SAMPLE_BYTES / config.load.dt + sensor_bytes

@@ -29,6 +29,7 @@ from roadheader_twin.core.config.schema import (
     BearingConfig,
     BearingsConfig,
     BearingWearFault,
+    BoomConfig,
     DriveConfig,
     FaultsConfig,
     HeadConfig,
@@ -53,7 +54,7 @@ from roadheader_twin.core.config.yaml_text import MAX_YAML_BYTES, parse_config_t
 
 __all__ = [
     "BASE_FILE", "CONDITIONS", "FAULT_BEARINGS", "MAX_YAML_BYTES", "POINTS_SECTION", "SCHEMA", "SECTIONS",
-    "BearingConfig", "BearingWearFault", "BearingsConfig", "DriveConfig", "FaultsConfig", "HeadConfig",
+    "BearingConfig", "BearingWearFault", "BearingsConfig", "BoomConfig", "DriveConfig", "FaultsConfig", "HeadConfig",
     "ImpactsConfig", "IntegratorConfig", "LoadConfig", "LostPicksFault", "RaceDefectFault", "RotorConfig",
     "SensorChannel", "SensorConfig", "SensorPointConfig", "ShellConfig", "SplineWearFault", "TwinConfig",
     "UnbalanceFault",

@@ -43,6 +43,11 @@ def check_consistency(config: TwinConfig) -> None:
     _check_sensor(sensor, output_period(config))
     _check_impacts(load)
     _check_faults(config)
+    if config.shell.boom.enabled and not config.shell.enabled:
+        raise ConfigError("shell.boom.enabled = true needs shell.enabled = true (the boom's modes carry the shell)")
+    if (config.shell.boom.enabled and not (config.shell.boom.bend_x_hz or config.shell.boom.slew_hz)) \
+            or (config.shell.boom.enabled and not (config.shell.boom.bend_y_hz or config.shell.boom.lift_hz)):
+        raise ConfigError("shell.boom: each plane needs a mode (slew_hz or bend_x_hz, lift_hz or bend_y_hz > 0)")
     sensor_channels(config)  # units and directions of the points resolve (ConfigError otherwise)
     for point in config.sensor_points:
         if point.body == "shell" and point.offset > config.shell.length:

@@ -11,7 +11,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.core.dofs import SHELL_DOF_NAMES, dof_set
+from roadheader_twin.core.dofs import SHELL_DOF_NAMES
+from roadheader_twin.core.model.boom import model_dofs, structure_point_terms
 from roadheader_twin.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -64,6 +65,8 @@ def point_terms(point: SensorPointConfig, config: TwinConfig) -> tuple[tuple[str
     if direction not in SHELL_AXIS_DOF:
         what = direction or point.axis
         raise ConfigError(f"sensor_points.{point.name}: a shell point measures +X or +Y, not {what!r}")
+    if config.shell.enabled and config.shell.boom.enabled:  # S-B4: the point moves with every mode of its plane
+        return structure_point_terms(config, 0 if direction == "+X" else 1, point.offset)
     return ((SHELL_AXIS_DOF[direction], cantilever_shape(point.offset, config.shell.length)),)
 
 
@@ -73,7 +76,7 @@ def sensor_channels(config: TwinConfig) -> tuple[SensorChannel, ...]:
     A point that weighs a DOF the model lacks (x_s, y_s with shell.enabled false) is left out; its unit is
     the acceleration of its DOFs' unit (m -> m/s^2, rad -> rad/s^2), its direction from the axis unless given.
     """
-    dofs = dof_set(config.shell.enabled)
+    dofs = model_dofs(config)
     out = []
     for point in config.sensor_points:
         terms = point_terms(point, config)

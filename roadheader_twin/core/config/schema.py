@@ -164,6 +164,29 @@ class SensorConfig:
 
 
 @dataclass(frozen=True)
+class BoomConfig:
+    """The cantilever arm as a modal model (docs/model.md S-B1 to S-B5); off by default, needs shell.enabled.
+
+    Per plane a rigid mode on the cylinders (slew: x, lift: y) and the first bending mode (bend_x, bend_y):
+    frequency in Hz of the arm without the rotor (0: the mode is left out), modal mass in kg at the spline end,
+    damping ratio (model/boom.py). With it on, shell.m_s, k_s and xi_s are not used."""
+
+    enabled: bool = spec(choices=("true", "false"), tag="S-B1")
+    slew_hz: float = spec("Hz", 0, 100, tag="S-B1")
+    slew_mass: float = spec("kg", 100, 1e6, tag="S-B1")
+    slew_xi: float = spec("-", 0, 1, tag="S-B2")
+    bend_x_hz: float = spec("Hz", 0, 100, tag="S-B1")
+    bend_x_mass: float = spec("kg", 100, 1e6, tag="S-B1")
+    bend_x_xi: float = spec("-", 0, 1, tag="S-B2")
+    lift_hz: float = spec("Hz", 0, 100, tag="S-B1")
+    lift_mass: float = spec("kg", 100, 1e6, tag="S-B1")
+    lift_xi: float = spec("-", 0, 1, tag="S-B2")
+    bend_y_hz: float = spec("Hz", 0, 100, tag="S-B1")
+    bend_y_mass: float = spec("kg", 100, 1e6, tag="S-B1")
+    bend_y_xi: float = spec("-", 0, 1, tag="S-B2")
+
+
+@dataclass(frozen=True)
 class ShellConfig:
     """The cantilever shell under the bearings' outer rings (docs/model.md S-H1 to S-H5); off by default.
 
@@ -176,6 +199,7 @@ class ShellConfig:
     k_s: float = spec("N/m", 1e5, 1e10, tag="S-H1")
     xi_s: float = spec("-", 0, 1, tag="S-H3")
     length: float = spec("m", 0, 20, lo_open=True, tag="S-H4")
+    boom: BoomConfig = spec(tag="S-B1")
 
 
 @dataclass(frozen=True)

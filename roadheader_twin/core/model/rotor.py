@@ -10,7 +10,9 @@ input torque (E-M10); no gravity and no axial DOF, R_c is computed but unused (A
 
 With shell.enabled (S-H1 to S-H5) q gains x_s, y_s of the lumped cantilever shell: mass m_s, stiffness k_s
 and damper c_s to ground (the boom), the bearings' outer rings on it (deflection spindle minus shell, S-H2),
-the bearing dampers c1, c2 between spindle and shell.
+the bearing dampers c1, c2 between spindle and shell. With shell.boom.enabled (S-B1 to S-B5) the structure under
+the outer rings is the arm's modal model instead (model/boom.py): x_s, y_s the spline end, plus one internal DOF
+per further mode of each plane.
 """
 
 from __future__ import annotations
@@ -38,9 +40,10 @@ from roadheader_twin.core.dofs import (
     YH,
     YS,
     DofSet,
-    dof_set,
+    plane_dofs,
 )
 from roadheader_twin.core.model.bearing import Bearing, make_bearing
+from roadheader_twin.core.model.boom import PlaneRealisation, model_dofs, structure_realisations
 from roadheader_twin.core.model.coupling import add_coupling
 from roadheader_twin.core.model.equilibrium import EquilibriumError, cage_averaged
 from roadheader_twin.core.model.loads import LoadModel, head_loads, load_model
@@ -192,6 +195,29 @@ def on_shell(matrix: FloatArray, ground: float, relative: tuple[float, float]) -
     return out
 
 
+def on_structure(matrix: FloatArray, dofs: DofSet, planes: tuple[FloatArray, FloatArray],
+                 relative: tuple[float, float]) -> FloatArray:
+    """A 9-DOF K or C extended by the boom's modal structure (S-B3): each plane's block on its DOFs
+    (dofs.plane_dofs: the spline end first) and the bearing terms `relative` between each spindle and x_s, y_s."""
+    out = np.zeros((dofs.n, dofs.n))
+    out[:N_DOF, :N_DOF] = matrix
+    for plane, block in enumerate(planes):
+        index = plane_dofs(dofs, plane)
+        out[np.ix_(index, index)] += block
+    for (x, y), value in zip(((X1, Y1), (X2, Y2)), relative, strict=True):
+        for a, s in ((x, XS), (y, YS)):
+            add_coupling(out, a, s, value)
+    return out
+
+
+def structure_mass(dofs: DofSet, planes: tuple[PlaneRealisation, PlaneRealisation]) -> FloatArray:
+    """The boom's DOF masses (S-B3) in dofs order after the rotor's nine."""
+    mass = np.zeros(dofs.n - N_DOF)
+    for plane, realisation in enumerate(planes):
+        mass[np.array(plane_dofs(dofs, plane)) - N_DOF] = realisation.mass
+    return mass
+
+
 def lateral_keys(config: TwinConfig) -> str:
     """'key = value' of LATERAL_KEYS, for messages."""
     r, b = config.rotor, config.bearings
@@ -216,13 +242,17 @@ def build_rotor(config: TwinConfig) -> Rotor:
     """Assemble M, C, K and the bearings; c1, c2 from the cage-averaged tangent at the mean load (A-D1)."""
     r = config.rotor
     model = load_model(config)
-    dofs = dof_set(config.shell.enabled)
+    dofs = model_dofs(config)
     mass = np.array([r.m1, r.m1, r.I1, r.m2, r.m2, r.I2, r.mh, r.mh, r.Ih])  # E-M3, E-M6: m1 x1'', I2 phi2''
 
     stiffness = stiffness_matrix(r.kb, r.kt, r.kgc, r.kh)
     shell = config.shell
     c_s = 0.0
-    if dofs.shell:  # S-H1: the boom's stiffness k_s to ground; S-H3: c_s over the mass the boom mode moves
+    boom = structure_realisations(config, r.m1 + r.m2 + r.mh) if config.shell.boom.enabled and dofs.shell else None
+    if boom is not None:  # S-B1 to S-B3: the arm's modes under the outer rings
+        mass = np.concatenate([mass, structure_mass(dofs, boom)])
+        stiffness = on_structure(stiffness, dofs, (boom[0].stiffness, boom[1].stiffness), (0.0, 0.0))
+    elif dofs.shell:  # S-H1: the boom's stiffness k_s to ground; S-H3: c_s over the mass the boom mode moves
         mass = np.concatenate([mass, [shell.m_s, shell.m_s]])
         stiffness = on_shell(stiffness, shell.k_s, (0.0, 0.0))
         c_s = 2.0 * shell.xi_s * math.sqrt(shell.k_s * (shell.m_s + r.m1 + r.m2 + r.mh))
@@ -239,7 +269,10 @@ def build_rotor(config: TwinConfig) -> Rotor:
     c2 = 2.0 * r.xi_bearing * math.sqrt(k2 * r.m2)
     conn = connection_damping(config)
     c_m = model.mean_torque / (config.drive.slip * model.kin.omega)  # A-T2
-    if dofs.shell:  # S-H2: the bearing dampers act between spindle and shell
+    if boom is not None:  # S-B2, S-H2
+        damping = on_structure(damping_matrix(0.0, 0.0, conn, c_m), dofs, (boom[0].damping, boom[1].damping),
+                               (c1, c2))
+    elif dofs.shell:  # S-H2: the bearing dampers act between spindle and shell
         damping = on_shell(damping_matrix(0.0, 0.0, conn, c_m), c_s, (c1, c2))
     else:
         damping = damping_matrix(c1, c2, conn, c_m)
