@@ -53,6 +53,7 @@ class FeatureSpec:
     resolution_hz: float = RESOLUTION_HZ
     keep_psd: bool = field(default=False)  # also return the full Welch PSD (report figures)
     psd_resolution_hz: float = RESOLUTION_HZ  # of that full PSD
+    boom_modes: tuple[str, ...] = ()  # also the boom modes' loaded frequencies (S-B1, boom.loaded_mode_frequencies)
 
     def names(self) -> tuple[str, ...]:
         """The twin channel names measured."""

@@ -5,7 +5,9 @@ Residuals (one per entry, natural logs, so a residual of 0.1 sigma-units means t
 f_k is the twin's feature averaged over the --seeds runs of the candidate (RMS: root of the mean of the runs'
 mean squares; max: mean of the runs' maxima; PSD band: mean of the runs' band means), y_k the reference's.
 Entries: ln RMS and ln max of every paired channel with Table-2 statistics (the variance is RMS^2, E-T7, so it
-adds nothing), and the ln band-mean PSD of every band where the reference has a spectrum. The objective is
+adds nothing), the ln band-mean PSD of every band where the reference has a spectrum, and with the boom's modes
+(shell.boom, S-B1) against the paper the ln frequency of each mode against its Table 3 point (targets.mode_targets;
+sigma: half an E-T8 bin, so one bin is two sigma). The objective is
 chi^2 = sum r_k^2 (least_squares minimises chi^2 / 2).
 
 Weights, fixed after the first (start) candidate so the objective is one quadratic form during the fit:
@@ -41,7 +43,7 @@ import numpy as np
 from roadheader_twin.calibrate.features import FeatureSpec
 from roadheader_twin.calibrate.parameters import FitParameter
 from roadheader_twin.calibrate.targets import PAPER, Targets
-from roadheader_twin.calibrate.task import evaluate_features, feature_column
+from roadheader_twin.calibrate.task import evaluate_features, feature_column, mode_channel
 from roadheader_twin.core.channels import FloatArray
 from roadheader_twin.core.model.scenario import ScenarioStep
 from roadheader_twin.sweep.design import RunTable, SweepSettings, build_table, config_digest, design_from_points
@@ -62,9 +64,10 @@ class Entry:
     target_ln: float
     band: tuple[float, float] | None = None
     index: int = 0  # band index
+    sigma_ln: float | None = None  # the reference's own sigma when it is the entry's (a Table 3 frequency)
 
     def label(self) -> str:
-        """e.g. head.ax rms, head.ax PSD 8.0-10.1 Hz."""
+        """e.g. head.ax rms, head.ax PSD 8.0-10.1 Hz, boom.slew mode_hz."""
         if self.band is None:
             return f"{self.channel} {self.kind}"
         return f"{self.channel} PSD {self.band[0]:.3g}-{self.band[1]:.3g} Hz"
@@ -80,6 +83,8 @@ def entries_of(targets: Targets) -> tuple[Entry, ...]:
             out.append(Entry(t.channel, "max", math.log(t.max_abs)))
         for i, value in enumerate(t.bands):
             out.append(Entry(t.channel, "band", math.log(float(value)), (t.band_edges[i], t.band_edges[i + 1]), i))
+    for mode in targets.modes:  # S-B1: a boom mode's frequency against its Table 3 point
+        out.append(Entry(mode_channel(mode.name), "mode_hz", math.log(mode.target_hz), sigma_ln=mode.sigma_ln))
     return tuple(out)
 
 
@@ -186,7 +191,9 @@ def reference_sigma(problem: Problem, scatter: FloatArray) -> FloatArray:
     records = {t.channel: t.record_s for t in problem.targets.channels}
     out = np.empty(len(problem.entries))
     for k, entry in enumerate(problem.entries):
-        if problem.targets.kind == PAPER:
+        if entry.sigma_ln is not None:
+            out[k] = entry.sigma_ln
+        elif problem.targets.kind == PAPER:
             out[k] = PAPER_SIGMA[entry.kind]
         else:
             record = records.get(entry.channel)

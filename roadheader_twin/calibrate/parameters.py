@@ -37,6 +37,8 @@ class FitDefault:
     high: float | None = None
     relative: bool = False  # low/high multiply the start value (alpha's A-L6 value)
     when: str | None = None  # a boolean configuration key that must be true for the line to apply
+    also: str | None = None  # a second key that must be true (non-zero) too: a boom mode's frequency
+    unless: str | None = None  # a boolean key that must be false: the lumped shell's keys with shell.boom on
     why: str = ""
 
 
@@ -52,12 +54,23 @@ DEFAULT_FIT: tuple[FitDefault, ...] = (
     FitDefault("load.P_cut", LOG, 2.0e4, 1.0e6,
                why="A-L1: mean cutting power, 20 kW to 1 MW around the rated 200-260 kW"),
     # the cantilever shell (issue 9 §2, docs/model.md S-H1, S-H3): its mass, stiffness and damping
-    FitDefault("shell.m_s", LOG, 1.0e3, 2.0e4, when="shell.enabled",
+    FitDefault("shell.m_s", LOG, 1.0e3, 2.0e4, when="shell.enabled", unless="shell.boom.enabled",
                why="S-H1: lumped shell mass, 1 t to 20 t around the 4 t of a ~12 t arm's modal mass + gear case"),
-    FitDefault("shell.k_s", LOG, 2.0e6, 2.0e8, when="shell.enabled",
+    FitDefault("shell.k_s", LOG, 2.0e6, 2.0e8, when="shell.enabled", unless="shell.boom.enabled",
                why="S-H1: boom stiffness, a boom mode from ~3 Hz to ~30 Hz with the default masses"),
-    FitDefault("shell.xi_s", LOG, 0.01, 0.3, when="shell.enabled",
+    FitDefault("shell.xi_s", LOG, 0.01, 0.3, when="shell.enabled", unless="shell.boom.enabled",
                why="S-H3: boom damping ratio, 1 % (welded steel) to 30 % (joints, hydraulics, rock contact)"),
+    # the boom's modes (docs/model.md S-B1, S-B2): frequency and damping of each mode present (f > 0); the modal
+    # masses stay at the beam model's values (Table 3 gives frequencies only, Table 2 cannot tell mass from load)
+    *(line
+      for name, why in (("slew", "the arm on the slew cylinders (x)"), ("bend_x", "first bending, x"),
+                        ("lift", "the arm on the lift cylinders (y)"), ("bend_y", "first bending, y"))
+      for line in (
+          FitDefault(f"shell.boom.{name}_hz", LOG, 0.5, 30.0, when="shell.boom.enabled", also=f"shell.boom.{name}_hz",
+                     why=f"S-B1: {why}, 0.5 to 30 Hz without the rotor (Table 3's points below 10 Hz inside)"),
+          FitDefault(f"shell.boom.{name}_xi", LOG, 0.01, 0.3, when="shell.boom.enabled", also=f"shell.boom.{name}_hz",
+                     why="S-B2: its damping ratio, 1 % to 30 % as S-H3"),
+      )),
     # the impact loads (docs/model.md S-I1 to S-I4): how often, how large and how long
     FitDefault("load.impacts.rate_hz", LOG, 0.1, 20.0, when="load.impacts.enabled",
                why="S-I2: event rate, one per 10 s to ~20 per revolution (0.92 rev/s at fp6; schema max 40)"),
@@ -66,6 +79,9 @@ DEFAULT_FIT: tuple[FitDefault, ...] = (
     FitDefault("load.impacts.duration_s", LOG, 0.002, 0.2, when="load.impacts.enabled",
                why="S-I4: pulse length, a 5 mm to 0.5 m feature crossed at v_c = 2.65 m/s (fp6)"),
 )
+
+
+SHELL_LUMPED_KEYS = ("shell.m_s", "shell.k_s", "shell.xi_s")  # unused with shell.boom on (S-B1)
 
 
 @dataclass(frozen=True)
@@ -156,6 +172,12 @@ def switch_on(config: TwinConfig, key: str | None) -> bool:
     return key in SCHEMA and bool(config_value(config, key))
 
 
+def applies(config: TwinConfig, line: FitDefault) -> bool:
+    """Whether a default-table line applies to `config` (its when and also on, its unless off)."""
+    return (switch_on(config, line.when) and switch_on(config, line.also)
+            and not (line.unless is not None and switch_on(config, line.unless)))
+
+
 def parse_fit(text: str) -> tuple[str, tuple[float, float] | None]:
     """`KEY` or `KEY=LO:HI` -> (key, (lo, hi) or None)."""
     key, sep, rest = text.partition("=")
@@ -188,6 +210,9 @@ def _build(config: TwinConfig, key: str, bounds: tuple[float, float] | None, lin
     if switch in SCHEMA and not switch_on(config, switch):  # an option that is off: its keys have no effect
         raise CalibrationError(f"{option}: {key} has no effect while {switch} is false "
                                f"(add --set {switch}=true)")
+    if key in SHELL_LUMPED_KEYS and switch_on(config, "shell.boom.enabled"):
+        raise CalibrationError(f"{option}: {key} has no effect while shell.boom.enabled is true (the boom's "
+                               "modes replace the lumped shell: fit shell.boom.* keys)")
     start = start_value(config, key)
     _, _, _, unit = schema_range(key)
     if bounds is not None:
@@ -224,7 +249,7 @@ def fit_parameters(config: TwinConfig, fits: Sequence[str]) -> tuple[FitParamete
     """The fitted parameters of a calibration: `--fit` texts, or the default table (its lines that apply)."""
     table = {line.key: line for line in DEFAULT_FIT}
     if not fits:
-        lines = [line for line in DEFAULT_FIT if switch_on(config, line.when)]
+        lines = [line for line in DEFAULT_FIT if applies(config, line)]
         return tuple(_build(config, line.key, None, line, f"default fitted key {line.key}") for line in lines)
     parsed = [parse_fit(text) for text in fits]
     keys = [key for key, _ in parsed]

@@ -3,7 +3,8 @@
 `paper`: Table 2 (max, variance, RMS; E-T7) of the fp = 6 horizontal-cutting wall test and its Table 3 points.
 The default pairing is head.ax <-> cutting head x, head.ay <-> cutting head y (analysis.reference); `--map
 TWIN=cutting_head.x` (or .y, .z, cutting_arm.y) pairs another twin channel, e.g. a shell sensor point. Table 3
-levels have no stated dB reference (analysis.reference), so they are reported, not fitted.
+levels have no stated dB reference (analysis.reference), so they are reported, not fitted; with the boom's modes
+(shell.boom, S-B1) their frequencies are: `mode_targets` pairs each mode with a Table 3 point of its plane.
 
 A FILE: anything `compare` reads (io.lms.read_lms), channels paired as `compare` pairs them (analysis.reference:
 `--map TWIN=MEASURED` by name, the others by point and direction). A time series gives Table-2 statistics and a
@@ -18,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from roadheader_twin.analysis.peaks import PAPER_BIN_HZ, Peak
+from roadheader_twin.analysis.peaks import PAPER_BIN_HZ, Peak, match_peaks
 from roadheader_twin.analysis.reference import SENSOR_NOTE, SHELL_SENSOR_NOTE, paper_tables, parse_reference_spec
 from roadheader_twin.calibrate.errors import CalibrationError
 from roadheader_twin.calibrate.features import (
@@ -34,6 +35,7 @@ from roadheader_twin.calibrate.features import (
 )
 from roadheader_twin.core.channels import FloatArray, Spectrum, sensor_channels
 from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.model.boom import boom_modes, loaded_mode_frequencies
 
 PAPER = "paper"
 PAPER_SPEED_RPM = 55.0  # the wall test ran at fp = 6, 55 r/min (§5)
@@ -69,6 +71,15 @@ class ChannelTarget:
 
 
 @dataclass(frozen=True)
+class ModeTarget:
+    """A boom mode (S-B1) and the Table 3 frequency it is fitted to; sigma_ln: half a bin over the frequency."""
+
+    name: str
+    target_hz: float
+    sigma_ln: float
+
+
+@dataclass(frozen=True)
 class Targets:
     """Every paired channel of a reference, with where it came from and what was left out."""
 
@@ -79,10 +90,12 @@ class Targets:
     bin_hz: float | None = None  # Table 3 tolerance (E-T8), paper only
     notes: tuple[str, ...] = ()
     unmatched: tuple[str, ...] = ()
+    modes: tuple[ModeTarget, ...] = ()  # the boom modes' Table 3 frequencies (paper, shell.boom on)
 
     def feature_spec(self, keep_psd: bool = False, psd_resolution_hz: float = RESOLUTION_HZ) -> FeatureSpec:
         """The FeatureSpec the workers measure the twin with (keep_psd: also the full PSD, for the report)."""
-        return FeatureSpec(tuple(t.features() for t in self.channels), RESOLUTION_HZ, keep_psd, psd_resolution_hz)
+        return FeatureSpec(tuple(t.features() for t in self.channels), RESOLUTION_HZ, keep_psd, psd_resolution_hz,
+                           tuple(m.name for m in self.modes))
 
 
 def twin_channel_names(config: TwinConfig) -> list[tuple[str, str, str]]:
@@ -122,13 +135,44 @@ def paper_targets(config: TwinConfig, mapping: Mapping[str, str]) -> Targets:
         channels.append(ChannelTarget(twin, label, rms, max_abs, variance, peaks=points))
     used = set(pairs.values())
     unmatched = tuple(f"{p} (Table 2, 3)" for p in PAPER_POINTS if p not in used)
-    notes = (
+    notes: tuple[str, ...] = (
         SHELL_SENSOR_NOTE if shell_default and not mapping else SENSOR_NOTE,
         "Table 3 gives no dB reference or PSD scaling: its points are reported (peak frequencies matched "
         f"within one E-T8 bin, {PAPER_BIN_HZ['fp6']} Hz), not fitted.",
     )
+    modes = mode_targets(config)
+    if modes:
+        notes += ("The boom's modes (S-B1) are fitted to Table 3 frequencies: "
+                  + ", ".join(f"{m.name} {m.target_hz:g} Hz" for m in modes) + " (sigma half a bin).",)
     return Targets(PAPER, f"paper {PAPER_CASE.replace('_', ' ')} (fp = 6)", str(paper_tables()["source"]),
-                   tuple(channels), PAPER_BIN_HZ["fp6"], notes, unmatched)
+                   tuple(channels), PAPER_BIN_HZ["fp6"], notes, unmatched, modes)
+
+
+MODE_BAND_HZ = 20.0  # Table 3 points below it are boom-mode candidates (S-B1)
+PLANE_POINTS = ("cutting_head_x", "cutting_head_y")  # the Table 3 rows of the x and y planes
+
+
+def mode_targets(config: TwinConfig) -> tuple[ModeTarget, ...]:
+    """Each boom mode (S-B1) paired with a Table 3 point of its plane below MODE_BAND_HZ, nearest pairs first,
+    each point used once per plane; points within one E-T8 bin of f_r or 2 f_r (the load's lines) are left out.
+    Empty without the boom."""
+    if not (config.shell.enabled and config.shell.boom.enabled):
+        return ()
+    bin_hz = PAPER_BIN_HZ["fp6"]
+    f_r = config.drive.speed_rpm / 60.0
+    start = loaded_mode_frequencies(config)
+    table3 = paper_tables()["experiment"]["table3_psd_points_Hz_dB"]
+    out = []
+    for plane, point in enumerate(PLANE_POINTS):
+        candidates = [Peak(float(f), float(db)) for f, db in table3[point]
+                      if f < MODE_BAND_HZ and min(abs(f - f_r), abs(f - 2 * f_r)) > bin_hz]
+        modes = [m for m in boom_modes(config.shell.boom) if m.plane == plane]
+        twin = [Peak(start[m.name], 0.0) for m in modes]
+        for mode, match in zip(modes, match_peaks(twin, candidates, math.inf), strict=True):
+            if match.twin is not None:
+                f = match.twin.frequency
+                out.append(ModeTarget(mode.name, f, 0.5 * bin_hz / f))
+    return tuple(out)
 
 
 def _band_top(spectrum: Spectrum, sample_rate: float | None, control_band_hz: float) -> float:

@@ -3,7 +3,8 @@
 The engine's `map_rows(..., function=...)` takes this task in place of the sweep's own (`sweep.task.evaluate_run`),
 so the sweep's rows are untouched. A row: run_id, point, seed, run_key, status (ok / diverged / failed), reason,
 task_s and per measured channel `CH.rms`, `CH.max`, `CH.variance` and `CH.bands` (a list of band-mean PSDs in
-unit^2/Hz); with `keep_psd` also `CH.psd` and `CH.psd_hz` (the report's before/after spectra).
+unit^2/Hz); with `keep_psd` also `CH.psd` and `CH.psd_hz` (the report's before/after spectra); with boom modes
+`boom.<mode>.mode_hz`, the mode's frequency with the rotor at the spline end (S-B1, the Table 3 entries).
 A diverged run is a failed candidate: its partial record is not measured.
 """
 
@@ -16,6 +17,7 @@ from typing import Any
 from roadheader_twin.calibrate.features import FeatureSpec, measure_channel
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, load_config
+from roadheader_twin.core.model.boom import loaded_mode_frequencies
 from roadheader_twin.core.records import acceleration_channels
 from roadheader_twin.core.simulate import run
 from roadheader_twin.sweep.design import RunSpec, SweepSettings
@@ -32,6 +34,11 @@ def feature_column(channel: str, feature: str) -> str:
     return f"{channel}.{feature}"
 
 
+def mode_channel(name: str) -> str:
+    """The entry 'channel' of a boom mode's frequency, e.g. boom.bend_y."""
+    return f"boom.{name}"
+
+
 def evaluate_features(features: FeatureSpec, settings: SweepSettings, spec: RunSpec) -> Row:
     """Simulate one run and measure `features`; any error becomes a `failed` row, never an exception."""
     start = time.perf_counter()
@@ -39,6 +46,9 @@ def evaluate_features(features: FeatureSpec, settings: SweepSettings, spec: RunS
                 "status": "ok", "reason": ""}
     try:
         config = _config(settings.condition, tuple(settings.run_overrides(spec.param_dict())))
+        if features.boom_modes:
+            frequencies = loaded_mode_frequencies(config)
+            row.update({feature_column(mode_channel(n), "mode_hz"): frequencies[n] for n in features.boom_modes})
         result = run(config, spec.seed, settings.duration, random=settings.random, scenario=settings.scenario)
         if result.diverged is not None:
             row.update(status="diverged", reason=one_line(result.diverged))

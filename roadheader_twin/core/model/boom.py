@@ -144,3 +144,18 @@ def structure_point_terms(config: TwinConfig, plane: int, offset: float) -> tupl
     realisation = structure_realisations(config, 0.0)[plane]
     weights = realisation.point_weights(offset, config.shell.length)
     return tuple((dofs.names[i], float(w)) for i, w in zip(plane_dofs(dofs, plane), weights, strict=True))
+
+
+def loaded_mode_frequencies(config: TwinConfig) -> dict[str, float]:
+    """Each boom mode's frequency in Hz with the rotor's mass m1 + m2 + mh at the spline end (the coupled twin's
+    within the bearings' compliance, ~1 %): the k-th lowest of a plane paired with its k-th lowest mode."""
+    r = config.rotor
+    out: dict[str, float] = {}
+    for realisation in structure_realisations(config, r.m1 + r.m2 + r.mh):
+        mass = realisation.mass.copy()
+        mass[0] += r.m1 + r.m2 + r.mh
+        scaled = realisation.stiffness / np.sqrt(np.outer(mass, mass))  # M^-1/2 K M^-1/2
+        omega = np.sqrt(np.clip(np.linalg.eigvalsh(0.5 * (scaled + scaled.T)), 0.0, None))
+        ordered = sorted(realisation.modes, key=lambda m: m.frequency_hz)
+        out.update({m.name: float(w) / (2.0 * math.pi) for m, w in zip(ordered, np.sort(omega), strict=True)})
+    return out
