@@ -61,8 +61,8 @@ def add_config_options(parser: argparse.ArgumentParser) -> None:
     """--condition and --set: which configuration a command runs."""
     parser.add_argument(
         "--condition", type=condition_name, default="fp6",
-        help="fp6, fp10, fp6_paper (fp6 calibrated to the paper), base or an overlay YAML file on config/xtr260.yaml "
-        "(default fp6)",
+        help="fp6, fp10, fp6_paper (fp6 calibrated to the paper), fp6_paper_boom (the same with the boom's modes), "
+        "base or an overlay YAML file on config/xtr260.yaml (default fp6)",
     )
     parser.add_argument(
         "--set",

@@ -101,7 +101,7 @@ def test_bad_files_name_the_file(tmp_path: Path) -> None:
         load_config(files=[_without(base, tmp_path)])
     with pytest.raises(ConfigError, match=r"absent\.yaml: not found"):
         load_config(files=[tmp_path / "absent.yaml"])
-    with pytest.raises(ConfigError, match="expected one of fp6, fp10, fp6_paper or a YAML file"):
+    with pytest.raises(ConfigError, match="expected one of fp6, fp10, fp6_paper, fp6_paper_boom or a YAML file"):
         load_config("fp7")
 
 

@@ -13,7 +13,7 @@ from typing import Any
 from roadheader_twin.core.dofs import ALL_DOF_NAMES
 
 BASE_FILE = "xtr260.yaml"
-CONDITIONS = ("fp6", "fp10", "fp6_paper")  # config/<name>.yaml; fp6_paper: fp6 calibrated to the paper
+CONDITIONS = ("fp6", "fp10", "fp6_paper", "fp6_paper_boom")  # config/<name>.yaml; fp6_paper*: calibrated to the paper
 
 
 def spec(
