@@ -12,6 +12,7 @@ after editing this file delete roadheader_twin/core/model/__pycache__/*.nb[ic].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -28,8 +29,12 @@ DOF_UNITS = ("m", "m", "rad", "m", "m", "rad", "m", "m", "rad")
 XS, YS = 9, 10
 SHELL_DOF_NAMES = ("xs", "ys")
 SHELL_DOF_UNITS = ("m", "m")
-ALL_DOF_NAMES = DOF_NAMES + SHELL_DOF_NAMES  # every DOF name a sensor point may use (channels.py)
-ALL_DOF_UNITS = DOF_UNITS + SHELL_DOF_UNITS
+# The high-frequency path (hf_path.enabled, S-HF1): x, y DOFs of each bearing's housing, appended after whatever
+# DOFs the structure gives (with_housings): the outer ring of bearing j is its housing, on the structure's DOF.
+HOUSING_DOF_NAMES = ("hx1", "hy1", "hx2", "hy2")
+HOUSING_DOF_UNITS = ("m", "m", "m", "m")
+ALL_DOF_NAMES = DOF_NAMES + SHELL_DOF_NAMES + HOUSING_DOF_NAMES  # every DOF name a sensor point may use
+ALL_DOF_UNITS = DOF_UNITS + SHELL_DOF_UNITS + HOUSING_DOF_UNITS
 
 LATERAL: IntArray = np.array([X1, Y1, X2, Y2, XH, YH])  # the DOFs max_displacement bounds; static solve order
 
@@ -84,8 +89,14 @@ class DofSet:
 
     @property
     def shell(self) -> bool:
-        """True when the bearings sit on the shell DOFs."""
+        """True when the bearings' outer rings are DOFs (the shell, S-H2, or the housings, S-HF1): the model
+        then runs the generic time loop."""
         return bool((self.bearing_rings >= 0).any())
+
+    @property
+    def housings(self) -> bool:
+        """True when the DOFs end with the bearing housings of the high-frequency path (S-HF1)."""
+        return self.names[-len(HOUSING_DOF_NAMES):] == HOUSING_DOF_NAMES
 
     def lateral_position(self, dof: int) -> int:
         """Index of a lateral DOF within `lateral`; -1 for ground (a fixed outer ring)."""
@@ -109,8 +120,8 @@ ROTOR_DOFS = DofSet(
     np.full(LATERAL.shape, -1, dtype=np.int64),
 )
 SHELL_DOFS = DofSet(
-    ALL_DOF_NAMES,
-    ALL_DOF_UNITS,
+    DOF_NAMES + SHELL_DOF_NAMES,
+    DOF_UNITS + SHELL_DOF_UNITS,
     np.concatenate([LATERAL, [XS, YS]]).astype(np.int64),
     np.array([[XS, YS]] * N_BEARINGS, dtype=np.int64),  # both outer rings on the one lumped shell (S-H2)
     # S-H5: the rotor's deflections are bounded relative to the shell they ride on; the boom's is not bounded
@@ -142,10 +153,10 @@ def structure_dofs(n_x: int, n_y: int) -> DofSet:
     if (n_x, n_y) == (1, 1):
         return SHELL_DOFS
     extra = boom_dof_names(n_x, n_y)
-    first = len(ALL_DOF_NAMES)
+    first = SHELL_DOFS.n
     return DofSet(
-        ALL_DOF_NAMES + extra,
-        ALL_DOF_UNITS + ("m",) * len(extra),
+        SHELL_DOFS.names + extra,
+        SHELL_DOFS.units + ("m",) * len(extra),
         np.concatenate([SHELL_DOFS.lateral, np.arange(first, first + len(extra))]).astype(np.int64),
         SHELL_DOFS.bearing_rings,
         SHELL_DOFS.bounded,
@@ -157,3 +168,80 @@ def plane_dofs(dofs: DofSet, plane: int) -> tuple[int, ...]:
     """The DOFs of the structure's x (plane 0) or y (plane 1) plane: the spline end first (S-B3)."""
     prefix = ("xb", "yb")[plane]
     return ((XS, YS)[plane], *tuple(i for i, name in enumerate(dofs.names) if name.startswith(prefix)))
+
+
+def with_housings(structure: DofSet) -> DofSet:
+    """`structure` with a housing per bearing (S-HF1): DOFs hx_j, hy_j appended, each bearing's outer ring moved
+    onto its housing, the housing on the DOF the ring sat on before (ground, the shell, or any structure).
+
+    Composable: it reads only `structure`'s DOFs and rings, so it stacks on any DofSet the structure gives."""
+    if structure.housings:
+        raise ValueError("the DOF set has its housings already")
+    first = structure.n
+    rings = np.arange(first, first + 2 * N_BEARINGS, dtype=np.int64).reshape(N_BEARINGS, 2)
+    return DofSet(
+        structure.names + HOUSING_DOF_NAMES,
+        structure.units + HOUSING_DOF_UNITS,
+        np.concatenate([structure.lateral, rings.ravel()]).astype(np.int64),
+        rings,
+        structure.bounded,  # the rotor's deflection keeps its bound relative to the structure (S-H5)
+        structure.bounded_ref,
+    )
+
+
+class _Option(Protocol):
+    @property
+    def enabled(self) -> bool: ...
+
+
+class _Boom(Protocol):
+    @property
+    def enabled(self) -> bool: ...
+
+    @property
+    def slew_hz(self) -> float: ...
+
+    @property
+    def bend_x_hz(self) -> float: ...
+
+    @property
+    def lift_hz(self) -> float: ...
+
+    @property
+    def bend_y_hz(self) -> float: ...
+
+
+class _Shell(Protocol):
+    @property
+    def enabled(self) -> bool: ...
+
+    @property
+    def boom(self) -> _Boom: ...
+
+
+class ModelOptions(Protocol):
+    """What dofs_of reads of a TwinConfig (the configuration imports this module, so not TwinConfig itself)."""
+
+    @property
+    def shell(self) -> _Shell: ...
+
+    @property
+    def hf_path(self) -> _Option: ...
+
+
+def structure_of(config: ModelOptions) -> DofSet:
+    """The structure under the outer rings: ground (the rotor's 9 DOFs), the lumped shell (S-H1) or, with
+    shell.boom.enabled, the boom's modes (S-B3: one DOF per mode present, f > 0, in each plane)."""
+    shell = config.shell
+    if not (shell.enabled and shell.boom.enabled):
+        return dof_set(bool(shell.enabled))
+    boom = shell.boom
+    n_x = int(boom.slew_hz > 0) + int(boom.bend_x_hz > 0)
+    return structure_dofs(n_x, int(boom.lift_hz > 0) + int(boom.bend_y_hz > 0))
+
+
+def dofs_of(config: ModelOptions) -> DofSet:
+    """The DOF set of a configuration: the rotor, on the shell if shell.enabled (S-H1) or the boom's modes
+    (S-B3), with the housings if hf_path.enabled (S-HF1). The one place a configuration's DOFs are chosen."""
+    dofs = structure_of(config)
+    return with_housings(dofs) if config.hf_path.enabled else dofs

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.core.dofs import ROTOR_DOFS, SHELL_DOFS, DofSet, plane_dofs, structure_dofs
+from roadheader_twin.core.dofs import dofs_of, plane_dofs
 
 if TYPE_CHECKING:
     from roadheader_twin.core.config.schema import BoomConfig, TwinConfig
@@ -81,16 +81,6 @@ def plane_modes(modes: tuple[BoomMode, ...], plane: int) -> tuple[BoomMode, ...]
     return tuple(m for m in modes if m.plane == plane)
 
 
-def model_dofs(config: TwinConfig) -> DofSet:
-    """The DOFs of the model `config` describes: the 9-DOF rotor, on the lumped shell, or on the boom's modes."""
-    if not config.shell.enabled:
-        return ROTOR_DOFS
-    if not config.shell.boom.enabled:
-        return SHELL_DOFS
-    modes = boom_modes(config.shell.boom)
-    return structure_dofs(len(plane_modes(modes, 0)), len(plane_modes(modes, 1)))
-
-
 @dataclass(frozen=True)
 class PlaneRealisation:
     """The DOFs of one plane's modes (S-B3): diagonal masses, K, C and the map to the modal coordinates."""
@@ -140,7 +130,7 @@ def structure_realisations(config: TwinConfig, rotor_mass: float) -> tuple[Plane
 
 def structure_point_terms(config: TwinConfig, plane: int, offset: float) -> tuple[tuple[str, float], ...]:
     """The DOF weights of a point on the arm `offset` m back from the spline end, in one plane (S-B4)."""
-    dofs = model_dofs(config)
+    dofs = dofs_of(config)
     realisation = structure_realisations(config, 0.0)[plane]
     weights = realisation.point_weights(offset, config.shell.length)
     return tuple((dofs.names[i], float(w)) for i, w in zip(plane_dofs(dofs, plane), weights, strict=True))

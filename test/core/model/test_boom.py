@@ -11,8 +11,8 @@ from scipy import linalg
 
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, load_config
-from roadheader_twin.core.dofs import SHELL_DOFS, XS, YS, plane_dofs
-from roadheader_twin.core.model.boom import BoomMode, model_dofs, plane_realisation, structure_realisations
+from roadheader_twin.core.dofs import SHELL_DOFS, XS, YS, dofs_of, plane_dofs
+from roadheader_twin.core.model.boom import BoomMode, plane_realisation, structure_realisations
 from roadheader_twin.core.model.boom_beam import Arm, arm_modes, clamped_tip_mass_hz
 from roadheader_twin.core.model.modes import modal_analysis
 from roadheader_twin.core.model.rotor import build_rotor
@@ -55,7 +55,7 @@ def test_boom_off_keeps_the_shell_bit_identical() -> None:
     import llvmlite.binding as llvm
 
     shell = load_config("fp6", ["shell.enabled=true"])
-    assert model_dofs(shell) is SHELL_DOFS
+    assert dofs_of(shell) is SHELL_DOFS
     digest = _digest(shell)
     assert digest == _digest(load_config("fp6", ["shell.enabled=true", "shell.boom.enabled=false"]))
     cpu = llvm.get_host_cpu_name()
@@ -66,7 +66,7 @@ def test_boom_off_keeps_the_shell_bit_identical() -> None:
 def test_one_mode_per_plane_is_the_lumped_shell() -> None:
     lumped = load_config("fp6", ["shell.enabled=true"])
     modal = one_mode_config(lumped)
-    assert model_dofs(modal) is SHELL_DOFS
+    assert dofs_of(modal) is SHELL_DOFS
     a, b = build_rotor(lumped), build_rotor(modal)
     np.testing.assert_array_equal(a.mass, b.mass)
     np.testing.assert_allclose(b.stiffness, a.stiffness, rtol=1e-13, atol=1e-13 * np.abs(a.stiffness).max())
