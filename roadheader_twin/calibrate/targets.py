@@ -35,7 +35,7 @@ from roadheader_twin.calibrate.features import (
 )
 from roadheader_twin.core.channels import FloatArray, Spectrum, sensor_channels
 from roadheader_twin.core.config import TwinConfig
-from roadheader_twin.core.model.boom import boom_modes, loaded_mode_frequencies
+from roadheader_twin.core.config.boom_modes import boom_modes, loaded_mode_frequencies
 
 PAPER = "paper"
 PAPER_SPEED_RPM = 55.0  # the wall test ran at fp = 6, 55 r/min (§5)

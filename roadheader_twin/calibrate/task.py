@@ -17,7 +17,7 @@ from typing import Any
 from roadheader_twin.calibrate.features import FeatureSpec, measure_channel
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, load_config
-from roadheader_twin.core.model.boom import loaded_mode_frequencies
+from roadheader_twin.core.config.boom_modes import loaded_mode_frequencies
 from roadheader_twin.core.records import acceleration_channels
 from roadheader_twin.core.simulate import run
 from roadheader_twin.sweep.design import RunSpec, SweepSettings

@@ -16,7 +16,7 @@ from roadheader_twin.calibrate.parameters import fit_parameters
 from roadheader_twin.calibrate.targets import PAPER, load_targets, mode_targets
 from roadheader_twin.calibrate.task import evaluate_features
 from roadheader_twin.core.config import load_config
-from roadheader_twin.core.model.boom import loaded_mode_frequencies
+from roadheader_twin.core.config.boom_modes import loaded_mode_frequencies
 from roadheader_twin.sweep.design import RunSpec, SweepSettings
 
 BOOM = ("shell.enabled=true", "shell.boom.enabled=true")

@@ -14,7 +14,7 @@ import pytest
 from roadheader_twin.calibrate.check import channel_records, check_config, table2_check, table3_check
 from roadheader_twin.calibrate.targets import PAPER, load_targets, mode_targets
 from roadheader_twin.core.config import condition_provenance, load_config
-from roadheader_twin.core.model.boom import loaded_mode_frequencies
+from roadheader_twin.core.config.boom_modes import loaded_mode_frequencies
 
 CONDITION = "fp6_paper_boom"
 FP6_PAPER_EXPLAINED = {"shell.ax": 2, "shell.ay": 3, "cutting_arm.ay": 3}  # seeds 1-4 x 20 s (module docstring)

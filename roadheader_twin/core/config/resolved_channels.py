@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from roadheader_twin.core.config.boom_modes import structure_point_terms
 from roadheader_twin.core.dofs import SHELL_DOF_NAMES, dofs_of
-from roadheader_twin.core.model.boom import structure_point_terms
 from roadheader_twin.errors import ConfigError
 
 if TYPE_CHECKING:

@@ -173,7 +173,7 @@ class BoomConfig:
 
     Per plane a rigid mode on the cylinders (slew: x, lift: y) and the first bending mode (bend_x, bend_y):
     frequency in Hz of the arm without the rotor (0: the mode is left out), modal mass in kg at the spline end,
-    damping ratio (model/boom.py). With it on, shell.m_s, k_s and xi_s are not used."""
+    damping ratio (config/boom_modes.py). With it on, shell.m_s, k_s and xi_s are not used."""
 
     enabled: bool = spec(choices=("true", "false"), tag="S-B1")
     slew_hz: float = spec("Hz", 0, 100, tag="S-B1")

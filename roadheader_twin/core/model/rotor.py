@@ -11,7 +11,7 @@ input torque (E-M10); no gravity and no axial DOF, R_c is computed but unused (A
 With shell.enabled (S-H1 to S-H5) q gains x_s, y_s of the lumped cantilever shell: mass m_s, stiffness k_s
 and damper c_s to ground (the boom), the bearings' outer rings on it (deflection spindle minus shell, S-H2),
 the bearing dampers c1, c2 between spindle and shell. With shell.boom.enabled (S-B1 to S-B5) the structure under
-the outer rings is the arm's modal model instead (model/boom.py): x_s, y_s the spline end, plus one internal DOF
+the outer rings is the arm's modal model instead (config/boom_modes.py): x_s, y_s the spline end, plus one internal DOF
 per further mode of each plane.
 
 With hf_path.enabled (S-HF1, S-HF2) q gains a housing per bearing on that structure (model/housing.py): the
@@ -28,6 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.core.config import TwinConfig
+from roadheader_twin.core.config.boom_modes import PlaneRealisation, structure_realisations
 from roadheader_twin.core.dofs import (
     N_DOF,
     PHI1,
@@ -48,7 +49,6 @@ from roadheader_twin.core.dofs import (
     with_housings,
 )
 from roadheader_twin.core.model.bearing import Bearing, make_bearing
-from roadheader_twin.core.model.boom import PlaneRealisation, structure_realisations
 from roadheader_twin.core.model.coupling import add_coupling
 from roadheader_twin.core.model.equilibrium import EquilibriumError, cage_averaged
 from roadheader_twin.core.model.housing import housing_damping, housing_mass_stiffness, housings

@@ -11,8 +11,8 @@ from scipy import linalg
 
 from roadheader_twin.core.channels import sensor_channels
 from roadheader_twin.core.config import TwinConfig, load_config
+from roadheader_twin.core.config.boom_modes import BoomMode, plane_realisation, structure_realisations
 from roadheader_twin.core.dofs import SHELL_DOFS, XS, YS, dofs_of, plane_dofs
-from roadheader_twin.core.model.boom import BoomMode, plane_realisation, structure_realisations
 from roadheader_twin.core.model.boom_beam import Arm, arm_modes, clamped_tip_mass_hz
 from roadheader_twin.core.model.modes import modal_analysis
 from roadheader_twin.core.model.rotor import build_rotor

@@ -16,6 +16,8 @@ S-B3 realisation. The kernel wants a diagonal mass and the outer rings on one DO
   (w_i^2 - w^2)) is the modal model's. One mode per plane is the lumped shell (S-H1): mu_0 = m, k = m w^2.
 S-B4 points. A point `offset` m back on the arm reads sum_i shape_i(s) a_i, a_i = the modal coordinate (tip
   units) = (Q^T M^(1/2) q)_i / sqrt(m_i): a weighted sum of the plane's DOFs (resolved_channels.point_terms).
+It sits in the configuration layer (numpy and dofs only) because the sensor points need its weights; rotor.py
+assembles the model from it.
 """
 
 from __future__ import annotations
