@@ -88,7 +88,9 @@ def static_lateral(
         residual = k_lat @ q + force - load
         norm = float(np.abs(residual).max())
         step = _newton_step(k_lat + tangent, -residual)
-        if float(np.abs(step).max()) < tol:
+        # tol in m, or 1e-12 of the largest deflection: the boom's cm-deflection on stiff housings (S-B1 with
+        # S-HF1) has a round-off floor of its Newton step above 1e-14 m; the rotor's and the shell's (<= 5 mm) do not
+        if float(np.abs(step).max()) < max(tol, 1e-12 * float(np.abs(q).max())):
             return q + step
         lam = 1.0
         while lam > 1e-6:

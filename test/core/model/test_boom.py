@@ -161,3 +161,17 @@ def test_arm_on_cylinders_rigid_mode() -> None:
     assert first.frequency_hz == pytest.approx(expected, rel=1e-6)
     assert first.modal_mass == pytest.approx(4000.0 + 1100.0, rel=1e-6)
     assert first.shape_at(1.2, 3.0) == pytest.approx(0.6, rel=1e-5)
+
+
+def test_the_housings_stack_on_the_boom() -> None:
+    """hf_path's housings (S-HF1) go under the outer rings on whatever structure dofs_of gives: here the boom."""
+    config = boom_config("hf_path.enabled=true")
+    rotor = build_rotor(config)
+    assert rotor.dofs.names[9:] == ("xs", "ys", "xb1", "yb1", "hx1", "hy1", "hx2", "hy2")
+    assert rotor.dofs.bearing_rings.tolist() == [[13, 14], [15, 16]]
+    low = sorted(m.frequency_hz for m in modal_analysis(rotor).modes if m.frequency_hz < 20.0)
+    bare = modal_analysis(build_rotor(boom_config())).modes
+    boom_only = sorted(m.frequency_hz for m in bare if m.frequency_hz < 20.0)
+    np.testing.assert_allclose(low, boom_only, rtol=0.02)  # the housings' 190 kg barely move the boom's modes
+    arm = {c.name: c for c in sensor_channels(config)}["cutting_arm.ay"]
+    assert arm.dofs == (YS, 12)
