@@ -135,6 +135,41 @@ def dof_set(shell: bool) -> DofSet:
     return SHELL_DOFS if shell else ROTOR_DOFS
 
 
+def boom_dof_names(n_x: int, n_y: int) -> tuple[str, ...]:
+    """The boom's internal DOFs after x_s, y_s (S-B3): xb1.. of the x plane, then yb1.. of the y plane."""
+    return tuple(f"xb{k}" for k in range(1, n_x)) + tuple(f"yb{k}" for k in range(1, n_y))
+
+
+def structure_dofs(n_x: int, n_y: int) -> DofSet:
+    """The rotor on a cantilever structure of n_x, n_y modes per plane (shell.boom, S-B1 to S-B3).
+
+    x_s, y_s stay the spline end that both outer rings sit on (S-H2); each plane's other n - 1 modes add one
+    internal DOF each (indices 11.., x plane first), the realisation of boom.plane_matrices. (1, 1) is the
+    lumped shell, SHELL_DOFS itself. A later step (bearing housings) may add DOFs between the outer rings and
+    this structure: it takes this DofSet and returns a larger one.
+    """
+    if n_x < 1 or n_y < 1:
+        raise ValueError(f"a structure needs at least one mode per plane, got {n_x}, {n_y}")
+    if (n_x, n_y) == (1, 1):
+        return SHELL_DOFS
+    extra = boom_dof_names(n_x, n_y)
+    first = SHELL_DOFS.n
+    return DofSet(
+        SHELL_DOFS.names + extra,
+        SHELL_DOFS.units + ("m",) * len(extra),
+        np.concatenate([SHELL_DOFS.lateral, np.arange(first, first + len(extra))]).astype(np.int64),
+        SHELL_DOFS.bearing_rings,
+        SHELL_DOFS.bounded,
+        SHELL_DOFS.bounded_ref,
+    )
+
+
+def plane_dofs(dofs: DofSet, plane: int) -> tuple[int, ...]:
+    """The DOFs of the structure's x (plane 0) or y (plane 1) plane: the spline end first (S-B3)."""
+    prefix = ("xb", "yb")[plane]
+    return ((XS, YS)[plane], *tuple(i for i, name in enumerate(dofs.names) if name.startswith(prefix)))
+
+
 def with_housings(structure: DofSet) -> DofSet:
     """`structure` with a housing per bearing (S-HF1): DOFs hx_j, hy_j appended, each bearing's outer ring moved
     onto its housing, the housing on the DOF the ring sat on before (ground, the shell, or any structure).
@@ -159,18 +194,54 @@ class _Option(Protocol):
     def enabled(self) -> bool: ...
 
 
+class _Boom(Protocol):
+    @property
+    def enabled(self) -> bool: ...
+
+    @property
+    def slew_hz(self) -> float: ...
+
+    @property
+    def bend_x_hz(self) -> float: ...
+
+    @property
+    def lift_hz(self) -> float: ...
+
+    @property
+    def bend_y_hz(self) -> float: ...
+
+
+class _Shell(Protocol):
+    @property
+    def enabled(self) -> bool: ...
+
+    @property
+    def boom(self) -> _Boom: ...
+
+
 class ModelOptions(Protocol):
     """What dofs_of reads of a TwinConfig (the configuration imports this module, so not TwinConfig itself)."""
 
     @property
-    def shell(self) -> _Option: ...
+    def shell(self) -> _Shell: ...
 
     @property
     def hf_path(self) -> _Option: ...
 
 
+def structure_of(config: ModelOptions) -> DofSet:
+    """The structure under the outer rings: ground (the rotor's 9 DOFs), the lumped shell (S-H1) or, with
+    shell.boom.enabled, the boom's modes (S-B3: one DOF per mode present, f > 0, in each plane)."""
+    shell = config.shell
+    if not (shell.enabled and shell.boom.enabled):
+        return dof_set(bool(shell.enabled))
+    boom = shell.boom
+    n_x = int(boom.slew_hz > 0) + int(boom.bend_x_hz > 0)
+    return structure_dofs(n_x, int(boom.lift_hz > 0) + int(boom.bend_y_hz > 0))
+
+
 def dofs_of(config: ModelOptions) -> DofSet:
-    """The DOF set of a configuration: the rotor, on the shell if shell.enabled (S-H1), with the housings if
-    hf_path.enabled (S-HF1). The one place a configuration's DOFs are chosen."""
-    dofs = dof_set(bool(config.shell.enabled))
+    """The DOF set of a configuration: the rotor, on the shell if shell.enabled (S-H1) or the boom's modes
+    (S-B3), with the housings if hf_path.enabled (S-HF1). The one place a configuration's DOFs are chosen."""
+    dofs = structure_of(config)
     return with_housings(dofs) if config.hf_path.enabled else dofs

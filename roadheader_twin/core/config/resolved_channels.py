@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from roadheader_twin.core.config.boom_modes import structure_point_terms
 from roadheader_twin.core.dofs import SHELL_DOF_NAMES, dofs_of
 from roadheader_twin.errors import ConfigError
 
@@ -64,6 +65,8 @@ def point_terms(point: SensorPointConfig, config: TwinConfig) -> tuple[tuple[str
     if direction not in SHELL_AXIS_DOF:
         what = direction or point.axis
         raise ConfigError(f"sensor_points.{point.name}: a shell point measures +X or +Y, not {what!r}")
+    if config.shell.enabled and config.shell.boom.enabled:  # S-B4: the point moves with every mode of its plane
+        return structure_point_terms(config, 0 if direction == "+X" else 1, point.offset)
     return ((SHELL_AXIS_DOF[direction], cantilever_shape(point.offset, config.shell.length)),)
 
 
