@@ -17,7 +17,7 @@ from roadheader_twin.core.config import TwinConfig
 from roadheader_twin.core.dofs import PHIH, X2, XH, YH
 from roadheader_twin.core.model import signatures
 from roadheader_twin.core.model.bearing import bearing_force, make_bearing
-from roadheader_twin.core.model.faults import fault_parameters, roller_gaps
+from roadheader_twin.core.model.faults import fault_inputs, roller_gaps
 from roadheader_twin.core.model.integrator import RotorIntegrator
 from roadheader_twin.core.model.loads import LoadGenerator
 from roadheader_twin.core.model.step_control import resolve_step
@@ -41,11 +41,11 @@ def dent_config(bearing: str, race: str, depth: float = 2e-5) -> TwinConfig:
 # --- the dent in the roller sum ------------------------------------------------------------------------------
 
 def gaps_of(config: TwinConfig, bearing_row: int, cage: float, spin: float, angle: float) -> np.ndarray:
-    fault_par = fault_parameters(config, angle)
+    faults = fault_inputs(config, angle)
     n = getattr(config.bearings, config.faults.race_defect.bearing).n_rollers
     gaps = np.empty(n)
     clearance = getattr(config.bearings, config.faults.race_defect.bearing).clearance
-    roller_gaps(fault_par, bearing_row, clearance, cage, spin, 10.0, 0, n, gaps)
+    roller_gaps(faults, bearing_row, clearance, cage, spin, 10.0, 0, n, gaps)
     return gaps
 
 

@@ -20,11 +20,12 @@ from roadheader_twin.core.config import BearingConfig
 from roadheader_twin.core.dofs import N_BEARINGS
 from roadheader_twin.core.model.faults import roller_gaps
 from roadheader_twin.core.model.jit import jit, jit_inline
-from roadheader_twin.core.model.slots import B_GAP, B_KC, B_RATIO
+from roadheader_twin.core.model.kernel_inputs import FaultInputs
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 UIntArray = npt.NDArray[np.uint64]
+BearingTable = npt.NDArray[np.void]  # (n_b,) records of kernel_inputs.BEARING_ROW: kc, clearance, cage_ratio
 RollerIndex = int | np.uint64  # the kernel's roller ranges are unsigned (KernelModel.roller_start)
 
 
@@ -139,7 +140,7 @@ def hertz_force(
 @jit_inline
 def all_roller_directions(
     bearing_dofs: IntArray,
-    bearing_par: FloatArray,
+    bearing_table: BearingTable,
     roller_start: UIntArray,
     roller_cos: FloatArray,
     roller_sin: FloatArray,
@@ -151,24 +152,24 @@ def all_roller_directions(
     """roller_directions of every bearing (KernelModel's tables) at the nominal head angle wt (rad: w t, or
     Theta(t) when the speed varies, S-O5) and state q (A-N3)."""
     for b in range(N_BEARINGS):
-        angle = bearing_par[b, B_RATIO] * (wt + q[bearing_dofs[b, 2]])  # eq 15, cage_angle with w t = wt
+        angle = bearing_table[b].cage_ratio * (wt + q[bearing_dofs[b, 2]])  # eq 15, cage_angle with w t = wt
         roller_directions(angle, roller_cos, roller_sin, cos_out, sin_out, roller_start[b], roller_start[b + 1])
 
 
 @jit
-def healthy_gaps(bearing_par: FloatArray, roller_start: UIntArray, gaps_out: FloatArray) -> None:
+def healthy_gaps(bearing_table: BearingTable, roller_start: UIntArray, gaps_out: FloatArray) -> None:
     """gaps_out = gamma_0 of each roller's bearing (eq 17, no fault)."""
     for b in range(N_BEARINGS):
         for i in range(roller_start[b], roller_start[b + 1]):
-            gaps_out[i] = bearing_par[b, B_GAP]
+            gaps_out[i] = bearing_table[b].clearance
 
 
 @jit
 def all_roller_gaps(
     bearing_dofs: IntArray,
-    bearing_par: FloatArray,
+    bearing_table: BearingTable,
     roller_start: UIntArray,
-    fault_par: FloatArray,
+    faults: FaultInputs,
     wt: float,
     t: float,
     q: FloatArray,
@@ -178,14 +179,15 @@ def all_roller_gaps(
     state q (A-N3); healthy: gamma_0."""
     for b in range(N_BEARINGS):
         spin = wt + q[bearing_dofs[b, 2]]  # inner ring angle w t + phi_j (E-M2)
-        cage = bearing_par[b, B_RATIO] * spin
-        roller_gaps(fault_par, b, bearing_par[b, B_GAP], cage, spin, t, roller_start[b], roller_start[b + 1], gaps_out)
+        cage = bearing_table[b].cage_ratio * spin
+        clearance = bearing_table[b].clearance
+        roller_gaps(faults, b, clearance, cage, spin, t, roller_start[b], roller_start[b + 1], gaps_out)
 
 
 @jit_inline
 def all_bearing_forces(
     bearing_dofs: IntArray,
-    bearing_par: FloatArray,
+    bearing_table: BearingTable,
     roller_start: UIntArray,
     q: FloatArray,
     cos_dir: FloatArray,
@@ -214,11 +216,11 @@ def all_bearing_forces(
             sin_dir,
             roller_start[b],
             roller_start[b + 1],
-            bearing_par[b, B_KC],
+            bearing_table[b].kc,
             gaps,
             out,
             b,
-            bearing_par[b, B_GAP],
+            bearing_table[b].clearance,
             per_roller,
         )
 

@@ -23,35 +23,23 @@ import numpy.typing as npt
 
 from roadheader_twin.core.config import BearingConfig, FaultsConfig, TwinConfig
 from roadheader_twin.core.model.jit import jit_inline
-from roadheader_twin.core.model.slots import (  # the slots of the fault parameter vector `fault_par`
-    F_DENT_ANGLE,
-    F_DENT_BEARING,
-    F_DENT_DEPTH,
-    F_DENT_HALF,
-    F_DENT_ONSET,
-    F_DENT_PROFILE,
-    F_DENT_RACE,
-    F_SPL_DEPS,
-    F_SPL_LOSS,
-    F_SPL_ONSET,
-    F_UNB_ANGLE,
-    F_UNB_ME,
-    F_UNB_ONSET,
-    F_WEAR_BEARING,
-    F_WEAR_FINAL,
-    F_WEAR_ONSET,
-    F_WEAR_RATE,
-    N_FAULT_PAR,
+from roadheader_twin.core.model.kernel_inputs import (
+    COSINE,
+    INNER,
+    NO_BEARING,
+    OUTER,
+    RECTANGULAR,
+    BearingWear,
+    FaultInputs,
+    RaceDent,
+    SplineWear,
+    Unbalance,
 )
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
 
 FAULT_KINDS = ("bearing_wear", "race_defect", "lost_picks", "unbalance", "spline_wear")
-RECTANGULAR, COSINE = 0, 1  # dent profiles (F-D6)
-OUTER, INNER = 0, 1  # races (F-D2)
-NO_BEARING = -1.0  # the bearing slot of a fault that is off
-
 
 
 def bearing_config(config: TwinConfig, name: str) -> BearingConfig:
@@ -158,49 +146,55 @@ class LostPicks:
         return z, y
 
 
-def fault_parameters(config: TwinConfig, defect_angle: float) -> FloatArray:
-    """The fault parameter vector (F_* slots) of `config`; defect_angle: the dent centre in rad (F-D5 resolved,
-    `auto` by signatures.defect_angle). Faults that are off get the values that leave the kernel's healthy
-    arithmetic untouched (bearing -1, zero severities)."""
-    fp = np.zeros(N_FAULT_PAR)
+def fault_inputs(config: TwinConfig, defect_angle: float) -> FaultInputs:
+    """The in-kernel faults of `config` (kernel_inputs.FaultInputs); defect_angle: the dent centre in rad (F-D5
+    resolved, `auto` by signatures.defect_angle). Faults that are off get the values that leave the kernel's
+    healthy arithmetic untouched (bearing row -1, zero severities)."""
     f = config.faults
     on = active_faults(config)
-    fp[F_WEAR_BEARING] = FAULT_BEARING_ROW[f.bearing_wear.bearing] if "bearing_wear" in on else NO_BEARING
-    fp[F_WEAR_RATE], fp[F_WEAR_FINAL] = f.bearing_wear.clearance_rate, f.bearing_wear.clearance_final
-    fp[F_WEAR_ONSET] = f.bearing_wear.onset
-    d = f.race_defect
-    fp[F_DENT_BEARING] = FAULT_BEARING_ROW[d.bearing] if "race_defect" in on else NO_BEARING
-    fp[F_DENT_RACE] = INNER if d.race == "inner" else OUTER
-    fp[F_DENT_DEPTH], fp[F_DENT_HALF] = d.depth, 0.5 * math.radians(d.width_deg)
-    fp[F_DENT_ANGLE] = defect_angle
-    fp[F_DENT_PROFILE] = COSINE if d.profile == "cosine" else RECTANGULAR
-    fp[F_DENT_ONSET] = d.onset
-    fp[F_UNB_ME], fp[F_UNB_ANGLE] = f.unbalance.mass_eccentricity, math.radians(f.unbalance.angle_deg)
-    fp[F_UNB_ONSET] = f.unbalance.onset
-    fp[F_SPL_LOSS], fp[F_SPL_DEPS], fp[F_SPL_ONSET] = f.spline_wear.kgc_loss, f.spline_wear.eps_gc, f.spline_wear.onset
-    return fp
+    w, d, u, s = f.bearing_wear, f.race_defect, f.unbalance, f.spline_wear
+    return FaultInputs(
+        wear=BearingWear(
+            bearing=FAULT_BEARING_ROW[w.bearing] if "bearing_wear" in on else NO_BEARING,
+            rate=float(w.clearance_rate),
+            final=float(w.clearance_final),
+            onset=float(w.onset),
+        ),
+        dent=RaceDent(
+            bearing=FAULT_BEARING_ROW[d.bearing] if "race_defect" in on else NO_BEARING,
+            race=INNER if d.race == "inner" else OUTER,
+            depth=float(d.depth),
+            half_width=0.5 * math.radians(d.width_deg),
+            angle=float(defect_angle),
+            profile=COSINE if d.profile == "cosine" else RECTANGULAR,
+            onset=float(d.onset),
+        ),
+        unbalance=Unbalance(float(u.mass_eccentricity), math.radians(u.angle_deg), float(u.onset)),
+        spline=SplineWear(float(s.kgc_loss), float(s.eps_gc), float(s.onset)),
+    )
 
 
-FAULT_BEARING_ROW = {"b1": 0.0, "b2": 1.0}  # row of the bearing in the kernel's bearing table (A-B2)
+FAULT_BEARING_ROW = {"b1": 0, "b2": 1}  # row of the bearing in the kernel's bearing table (A-B2)
 
 
 @jit_inline
-def bearing_faults_on(fault_par: FloatArray) -> bool:
+def bearing_faults_on(faults: FaultInputs) -> bool:
     """True if a fault changes a roller gap (wear or dent on some bearing row): the kernel then recomputes
     the gaps at every step; otherwise they stay the healthy gamma_0 set once."""
-    return bool(fault_par[F_WEAR_BEARING] >= 0.0 or fault_par[F_DENT_BEARING] >= 0.0)
+    return bool(faults.wear.bearing >= 0 or faults.dent.bearing >= 0)
 
 
 @jit_inline
-def force_faults_on(fault_par: FloatArray) -> bool:
+def force_faults_on(faults: FaultInputs) -> bool:
     """True if a fault changes F or K(t) (head unbalance, spline wear): the kernel then calls their hooks at
     every step; otherwise they would leave every number as it is (add_unbalance, spline_delta)."""
-    return bool(fault_par[F_UNB_ME] > 0.0 or fault_par[F_SPL_LOSS] > 0.0 or fault_par[F_SPL_DEPS] > 0.0)
+    spline = faults.spline
+    return bool(faults.unbalance.mass_eccentricity > 0.0 or spline.kgc_loss > 0.0 or spline.d_eps > 0.0)
 
 
 @jit_inline
 def roller_gaps(
-    fault_par: FloatArray,
+    faults: FaultInputs,
     bearing: int,
     clearance: float,
     cage: float,
@@ -214,17 +208,18 @@ def roller_gaps(
 
     clearance: the healthy gamma_0 (m); cage: the cage angle ratio (w t + phi_j) (rad, A-N3); spin: the inner
     ring's angle w t + phi_j (rad). Bearing wear replaces gamma_0 by clearance_at(...) (F-W*); a dent adds its
-    depth to the gap of a roller over it (F-D*): outer race at fault_par[F_DENT_ANGLE] in space, inner race at
+    depth to the gap of a roller over it (F-D*): outer race at faults.dent.angle in space, inner race at
     that angle + spin. Healthy: every gap is exactly `clearance`."""
+    wear, dent = faults.wear, faults.dent
     gap = clearance
-    if fault_par[F_WEAR_BEARING] == bearing:
-        gap = clearance_at(clearance, fault_par[F_WEAR_RATE], fault_par[F_WEAR_FINAL], fault_par[F_WEAR_ONSET], t)
+    if wear.bearing == bearing:
+        gap = clearance_at(clearance, wear.rate, wear.final, wear.onset, t)
     for i in range(start, stop):
         gaps[i] = gap
-    if fault_par[F_DENT_BEARING] == bearing and t >= fault_par[F_DENT_ONSET]:
-        centre = fault_par[F_DENT_ANGLE] + (spin if fault_par[F_DENT_RACE] == INNER else 0.0)
+    if dent.bearing == bearing and t >= dent.onset:
+        centre = dent.angle + (spin if dent.race == INNER else 0.0)
         pitch = 2.0 * math.pi / (stop - start)
-        half, depth, profile = fault_par[F_DENT_HALF], fault_par[F_DENT_DEPTH], int(fault_par[F_DENT_PROFILE])
+        half, depth, profile = dent.half_width, dent.depth, dent.profile
         for i in range(start, stop):
             rel = wrap_angle(cage + pitch * (i - start) - centre)  # roller angle alpha_i of eq 16 from the centre
             gaps[i] = gap + dent_depth(rel, half, depth, profile)
@@ -232,12 +227,12 @@ def roller_gaps(
 
 @jit_inline
 def add_unbalance(
-    fault_par: FloatArray, omega: float, t: float, head_angle: float, fext: FloatArray, x_dof: int, y_dof: int
+    unbalance: Unbalance, omega: float, t: float, head_angle: float, fext: FloatArray, x_dof: int, y_dof: int
 ) -> None:
     """Add m e w^2 (cos, sin)(head angle + F-U2 angle) to fext on the head's x, y DOFs from the onset (F-U1)."""
-    me = fault_par[F_UNB_ME]
-    if me > 0.0 and t >= fault_par[F_UNB_ONSET]:
-        fx, fy = unbalance_force(me, omega, head_angle + fault_par[F_UNB_ANGLE])
+    me = unbalance.mass_eccentricity
+    if me > 0.0 and t >= unbalance.onset:
+        fx, fy = unbalance_force(me, omega, head_angle + unbalance.angle)
         fext[x_dof] += fx
         fext[y_dof] += fy
 
@@ -251,11 +246,11 @@ def worn_spline(kgc_loss: float, eps_gc: float, d_eps: float) -> tuple[float, fl
 
 
 @jit_inline
-def spline_delta(fault_par: FloatArray, kgc: float, eps_gc: float, mesh: float, t: float, healthy: float) -> float:
+def spline_delta(spline: SplineWear, kgc: float, eps_gc: float, mesh: float, t: float, healthy: float) -> float:
     """K(t) - K of the spline coupling in N*m/rad: `healthy` (k_gc eps_gc cos, A-S2) before the onset; after
     it k_gc [(1 - loss)(1 + (eps_gc + d_eps) cos) - 1] (F-S1, F-S2), the worn k_gc(t) less the constant K."""
-    loss, deps = fault_par[F_SPL_LOSS], fault_par[F_SPL_DEPS]
-    worn = (loss > 0.0 or deps > 0.0) and t >= fault_par[F_SPL_ONSET]
+    loss, deps = spline.kgc_loss, spline.d_eps
+    worn = (loss > 0.0 or deps > 0.0) and t >= spline.onset
     factor, eps = worn_spline(loss, eps_gc, deps)
     delta: float = kgc * (factor * (1.0 + eps * mesh) - 1.0) if worn else healthy
     return delta

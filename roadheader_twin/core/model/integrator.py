@@ -16,30 +16,24 @@ import numpy.typing as npt
 
 from roadheader_twin.core.blocks import LoadBlock, StateBlock
 from roadheader_twin.core.config import TwinConfig
-from roadheader_twin.core.dofs import (
-    BEARINGS,
-    MESH_COUPLINGS,
-    PHI2,
-    PHIH,
-)
+from roadheader_twin.core.dofs import BEARINGS, PHI2, PHIH
 from roadheader_twin.core.model import system
 from roadheader_twin.core.model.bearing import cage_angle
 from roadheader_twin.core.model.equilibrium import bearing_terms, static_lateral
-from roadheader_twin.core.model.faults import active_faults, fault_parameters
+from roadheader_twin.core.model.faults import active_faults, fault_inputs
 from roadheader_twin.core.model.kernel_data import (
     LoadWindow,
     State,
     empty_record,
     integrator_settings,
     kernel_model,
-    kernel_parameters,
 )
+from roadheader_twin.core.model.kernel_inputs import HEALTHY
 from roadheader_twin.core.model.loads import operating_schedule
 from roadheader_twin.core.model.newmark import kernel_for
 from roadheader_twin.core.model.projection import head_load
 from roadheader_twin.core.model.rotor import Rotor, build_rotor, lateral_load_vector
 from roadheader_twin.core.model.signatures import load_zone_angle
-from roadheader_twin.core.model.slots import P_FAULTS
 from roadheader_twin.errors import SimulationDivergedError
 
 FloatArray = npt.NDArray[np.float64]
@@ -71,11 +65,11 @@ class RotorIntegrator:
         self.output_every = integ.output_every
         self.output_period = self.dt * self.output_every
         self.steps_per_load = round(config.load.dt / self.dt)
-        self.par = kernel_parameters(config, self.rotor)
+        self.model = kernel_model(self.rotor, integrator_settings(config))
         # the run's operating points (S-O5): the condition's until a change is added (a scenario, a live request)
         self.schedule = operating_schedule(config, self.rotor.loads)
+        self.faults = HEALTHY  # the in-kernel faults (kernel_inputs.FaultInputs): the configuration's, next line
         self.set_faults(config)
-        self.model = kernel_model(self.rotor, integrator_settings(config))
         self._kernel = kernel_for(self.model)
         self.dofs = self.rotor.dofs
         self.q = np.zeros(self.dofs.n)
@@ -102,7 +96,7 @@ class RotorIntegrator:
                 if defect.angle_deg is None
                 else math.radians(defect.angle_deg)
             )
-        self.par[P_FAULTS:] = fault_parameters(config, angle)
+        self.faults = fault_inputs(config, angle)
 
     @property
     def time(self) -> float:
@@ -119,15 +113,15 @@ class RotorIntegrator:
 
     def initial_state(self, block: LoadBlock) -> None:
         """Static equilibrium under the t = 0 load, zero velocity, a from the equations of motion (A-N5)."""
-        rotor, par = self.rotor, self.par
+        rotor, model = self.rotor, self.model
         dofs = self.dofs
         lateral, pairs = dofs.lateral, dofs.bearings_lateral()
         q = np.zeros(dofs.n)
         q[PHI2] = -rotor.mean_torque / self.config.rotor.kt  # A-T1: phi1 = 0, phi2 = -Mbar/k_t
         loads = np.empty(4)
         for _ in range(3):  # phi_h and the load torque at t = 0 agree after a few passes
-            head_load(q[PHIH], block.z_factor, block.y_factor, 0, 0.0, *self.model.picks, par, loads)
-            kgc0 = system.mesh_stiffness(par, system.mesh_factor(par, 0.0, q))
+            head_load(q[PHIH], block.z_factor, block.y_factor, 0, 0.0, *model.picks, model.pick_law, loads)
+            kgc0 = system.mesh_stiffness(model.mesh, system.mesh_factor(model.mesh, 0.0, q))
             q[PHIH] = q[PHI2] - loads[3] / kgc0  # A-T1: phi_h = phi_2 - M(0)/k_gc(0)
         stiffness = self.stiffness_at(0.0, q)
         k_lat = stiffness[np.ix_(lateral, lateral)]
@@ -135,7 +129,7 @@ class RotorIntegrator:
         load_lat = lateral_load_vector(loads[0], loads[1], dofs)
         q[lateral] = static_lateral(k_lat, rotor.bearings, cages, load_lat, pairs=pairs)
         force = np.zeros(dofs.n)
-        system.external_force(par, loads, force)
+        system.external_force(model.drive.mean_torque, loads, force)
         bearing_force, _ = bearing_terms(rotor.bearings, cages, q[lateral], pairs)
         internal = stiffness @ q
         internal[lateral] += bearing_force
@@ -146,7 +140,7 @@ class RotorIntegrator:
 
     def stiffness_at(self, t: float, q: FloatArray) -> FloatArray:
         """K(t) with the mesh modulation of A-S2/A-S3 at the phase z (w t + phi_2)."""
-        return system.stiffness_at(self.rotor.stiffness, MESH_COUPLINGS, self.par, t, q)
+        return system.stiffness_at(self.rotor.stiffness, self.model.drive, self.model.mesh, self.faults.spline, t, q)
 
     def _append_loads(self, block: LoadBlock) -> None:
         expected = self._load_first + self._z.shape[0]
@@ -229,7 +223,7 @@ class RotorIntegrator:
         loads = self._load_window()
         state = State(self.q, self.v, self.a)
         kernel = self._kernel if not loads.varying else kernel_for(self.model, scheduled=True)
-        written = kernel(state, self.model, self.par, loads, step0, n_steps, out, self._status)
+        written = kernel(state, self.model, self.faults, loads, step0, n_steps, out, self._status)
         block = StateBlock(
             first_out,
             self.output_period,

@@ -1,10 +1,11 @@
 """The compiled kernel's inputs and outputs, packed into a few typed, numba-compatible tuples of arrays.
 
-`KernelModel` is the rotor as the kernel sees it (matrices, bearings, picks, the integrator `Settings`), built
-once per integrator; `par` (slots.py) holds the other scalars; `State`, `LoadWindow` and `Record` carry the
-state, the load factors and the recorded outputs of one call. The DOF tables (which DOFs the bearings, the mesh
-couplings and the loads act on) are not here: the kernel compiles dofs.py's tables in as constants (faster,
-docs/BENCHMARKS.md). More DOFs or bearings change dofs.py and these arrays, not the kernel.
+`KernelModel` is the rotor as the kernel sees it (matrices, bearings, picks, its shape, the named scalars of
+kernel_inputs.py: Drive, Mesh, PickLaw, and the integrator `Settings`), built once per integrator; the faults
+(kernel_inputs.FaultInputs) are an argument of their own, changed between calls; `State`, `LoadWindow` and
+`Record` carry the state, the load factors and the recorded outputs of one call. The DOF tables (which DOFs
+the bearings, the mesh couplings and the loads act on) are not here: the kernel compiles dofs.py's tables in as
+constants (faster, docs/BENCHMARKS.md). More DOFs or bearings change dofs.py and these arrays, not the kernel.
 """
 
 from __future__ import annotations
@@ -16,11 +17,12 @@ import numpy.typing as npt
 
 from roadheader_twin.core import dofs
 from roadheader_twin.core.config import TwinConfig
-from roadheader_twin.core.model import slots
-from roadheader_twin.core.model.bearing import Bearing
-from roadheader_twin.core.model.loads import pick_arrays, pick_parameters
+from roadheader_twin.core.model.bearing import Bearing, BearingTable
+from roadheader_twin.core.model.kernel_inputs import BEARING_ROW, Drive, Mesh, PickLaw
+from roadheader_twin.core.model.loads import pick_arrays, pick_law
 from roadheader_twin.core.model.projection import PickArrays
 from roadheader_twin.core.model.rotor import Rotor
+from roadheader_twin.core.model.system import Shape
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
@@ -62,15 +64,20 @@ class KernelModel(NamedTuple):
     lateral: IntArray  # DOFs bounded by integrator.max_displacement
     lateral_ref: IntArray  # ... measured from these DOFs (the shell, S-H5), -1: from the ground
     bearing_rings: IntArray  # (n_b, 2) x, y DOF of each bearing's outer ring, -1: ground (dofs.DofSet, S-H2)
-    bearing_par: FloatArray  # (n_b, slots.N_BEARING_PAR)
+    bearing_table: BearingTable  # (n_b,) records of kernel_inputs.BEARING_ROW
     # (n_b + 1,) bearing b owns rollers roller_start[b]:roller_start[b + 1]; unsigned, so that the compiled roller
     # loops over range(start, stop) index without a negative-index fix-up and without slicing views
     roller_start: UIntArray
     roller_cos: FloatArray  # cos of the roller offsets 2 pi (i - 1)/N_b (eq 16), all bearings in a row
     roller_sin: FloatArray
     picks: PickArrays
+    pick_law: PickLaw
+    drive: Drive
+    mesh: Mesh
     settings: Settings
-    shell: bool  # the shell option (S-H1 to S-H5, the rotor's DofSet): picks the time loop (newmark.kernel_for)
+    # n DOFs, couplings per row, rings on shell DOFs (the rotor's DofSet: the shell option, S-H1 to S-H5); picks
+    # the time loop (newmark.kernel_for)
+    shape: Shape
 
 
 class State(NamedTuple):
@@ -142,11 +149,11 @@ def couplings(stiffness: FloatArray, damping: FloatArray) -> tuple[UIntArray, Fl
     return cols, k, c
 
 
-def bearing_table(bearings: tuple[Bearing, ...]) -> FloatArray:
-    """One row of slots.B_* per bearing."""
-    table = np.zeros((len(bearings), slots.N_BEARING_PAR))
+def bearing_table(bearings: tuple[Bearing, ...]) -> BearingTable:
+    """One kernel_inputs.BEARING_ROW record per bearing."""
+    table = np.zeros(len(bearings), dtype=BEARING_ROW)
     for row, bearing in zip(table, bearings, strict=True):
-        row[slots.B_KC], row[slots.B_GAP], row[slots.B_RATIO] = bearing.kc, bearing.clearance, bearing.cage_ratio
+        row["kc"], row["clearance"], row["cage_ratio"] = bearing.kc, bearing.clearance, bearing.cage_ratio
     return table
 
 
@@ -166,22 +173,15 @@ def kernel_model(rotor: Rotor, settings: Settings) -> KernelModel:
         lateral=rotor.dofs.bounded.copy(),
         lateral_ref=rotor.dofs.bounded_ref.copy(),
         bearing_rings=rotor.dofs.bearing_rings.copy(),
-        bearing_par=bearing_table(rotor.bearings),
+        bearing_table=bearing_table(rotor.bearings),
         roller_start=np.concatenate([[0], np.cumsum(counts)]).astype(np.uint64),
         roller_cos=np.concatenate([b.offset_cos for b in rotor.bearings]),
         roller_sin=np.concatenate([b.offset_sin for b in rotor.bearings]),
         picks=pick_arrays(rotor.loads.layout),
+        pick_law=pick_law(rotor.loads),
+        drive=Drive(float(rotor.omega), float(rotor.mean_torque)),
+        mesh=Mesh(float(rotor.kgc), float(rotor.eps_gc), float(rotor.kh), float(rotor.eps_h), float(rotor.teeth)),
         settings=settings,
-        shell=rotor.dofs.shell,
+        shape=Shape(int(rotor.dofs.n), int(cols.shape[1]), rotor.dofs.shell),
     )
 
-
-def kernel_parameters(config: TwinConfig, rotor: Rotor) -> FloatArray:
-    """The scalar parameter vector `par` of the kernels (slots.P_*)."""
-    par = np.zeros(slots.N_PAR)
-    par[slots.P_OMEGA] = rotor.omega
-    par[slots.P_MBAR] = rotor.mean_torque
-    par[slots.P_KGC], par[slots.P_EPSGC] = rotor.kgc, rotor.eps_gc
-    par[slots.P_KH], par[slots.P_EPSH] = rotor.kh, rotor.eps_h
-    par[slots.P_TEETH] = rotor.teeth
-    return pick_parameters(rotor.loads, par)

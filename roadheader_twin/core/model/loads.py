@@ -22,10 +22,10 @@ import numpy.typing as npt
 
 from roadheader_twin.core.blocks import LoadBlock
 from roadheader_twin.core.config import TwinConfig
-from roadheader_twin.core.model import slots
 from roadheader_twin.core.model.faults import LostPicks
 from roadheader_twin.core.model.impacts import PickImpacts
 from roadheader_twin.core.model.jit import jit
+from roadheader_twin.core.model.kernel_inputs import PickLaw
 from roadheader_twin.core.model.layout import Kinematics, PickLayout, kinematics, pick_layout
 from roadheader_twin.core.model.projection import PickArrays, head_load_series, head_load_series_varying
 from roadheader_twin.core.model.schedule import REGIME_SAMPLES, OperatingSchedule
@@ -76,15 +76,20 @@ def load_model(config: TwinConfig) -> LoadModel:
     )
 
 
-def pick_parameters(model: LoadModel, par: FloatArray | None = None) -> FloatArray:
-    """Fill the pick slots of a kernel parameter vector (a new one if none is given)."""
-    par = np.zeros(slots.N_PAR) if par is None else par
-    par[slots.P_ZREF], par[slots.P_KY], par[slots.P_HMAX] = model.z_ref, model.k_y, model.kin.h_max
-    par[slots.P_ARC0] = model.layout.arc_from
-    par[slots.P_ARCW] = model.layout.arc_to - model.layout.arc_from
-    par[slots.P_C1], par[slots.P_C2], par[slots.P_C3] = model.chip
-    par[slots.P_SCM] = model.line_spacing_cm
-    return par
+def pick_law(model: LoadModel) -> PickLaw:
+    """The load scale of the compiled projection (kernel_inputs.PickLaw) of a load model."""
+    c1, c2, c3 = model.chip
+    return PickLaw(
+        arc_from=float(model.layout.arc_from),
+        arc_width=float(model.layout.arc_to - model.layout.arc_from),
+        z_ref=float(model.z_ref),
+        k_y=float(model.k_y),
+        h_max=float(model.kin.h_max),
+        c1=float(c1),
+        c2=float(c2),
+        c3=float(c3),
+        line_spacing_cm=float(model.line_spacing_cm),
+    )
 
 
 def pick_arrays(layout: PickLayout) -> PickArrays:
@@ -377,7 +382,7 @@ class LoadGenerator:
         elif random:
             self.factors = generate_factors(config, self.model, self.n_load, seed)
         self.next_index = 0
-        self._par = pick_parameters(self.model)
+        self._law = pick_law(self.model)
         self._picks = pick_arrays(self.model.layout)
         self.lost_picks = LostPicks.from_config(config)  # F-P1, F-P2 (off: the factors pass untouched)
         self.impacts = PickImpacts(config, seed, random)  # S-I1..S-I5, random runs only (off: untouched)
@@ -437,11 +442,11 @@ class LoadGenerator:
             window = self.schedule.window(first, stop)
             point = window.loads
             head_load_series_varying(
-                window.theta, z, y, self._picks, self._par, point.z_ref, point.k_y, point.h_max, out, engaged
+                window.theta, z, y, self._picks, self._law, point.z_ref, point.k_y, point.h_max, out, engaged
             )
         else:
             theta = np.asarray(self.model.kin.omega * (np.arange(first, stop) * self.period), dtype=np.float64)
-            head_load_series(theta, z, y, self._picks, self._par, out, engaged)
+            head_load_series(theta, z, y, self._picks, self._law, out, engaged)
         return LoadBlock(
             first,
             self.period,

@@ -12,8 +12,8 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from roadheader_twin.core.model.jit import jit
-from roadheader_twin.core.model.slots import P_ARC0, P_ARCW, P_C1, P_C2, P_C3, P_HMAX, P_KY, P_SCM, P_ZREF
+from roadheader_twin.core.model.jit import jit, jit_inline
+from roadheader_twin.core.model.kernel_inputs import PickLaw
 
 FloatArray = npt.NDArray[np.float64]
 Float32Array = npt.NDArray[np.float32]
@@ -39,28 +39,28 @@ def head_load(
     beta_sin: FloatArray,
     beta0: FloatArray,
     radius: FloatArray,
-    par: FloatArray,
+    law: PickLaw,
     out: FloatArray,
 ) -> int:
     """Ra, Rb, Rc (N), M (N*m) into out[0:4] at head angle theta = w t + phi_h; returns the engaged count.
 
-    The picks are the fields of PickArrays. The pick factors are zfac/yfac[row] interpolated linearly towards
-    [row + 1] by w in [0, 1) (A-N2).
+    The picks are the fields of PickArrays, the load scale is `law`. The pick factors are zfac/yfac[row]
+    interpolated linearly towards [row + 1] by w in [0, 1) (A-N2).
     Same projection as loads.head_loads (E-L5, A-L2, A-G5, A-G6, eq 8, eq 12), one time instant.
     """
     ct = math.cos(theta)
     st = math.sin(theta)
     two_pi = 2.0 * math.pi
     inv_two_pi = 1.0 / two_pi
-    arc0 = par[P_ARC0]
-    arcw = par[P_ARCW]
-    zref = par[P_ZREF]
-    ky = par[P_KY]
-    hmax_cm = par[P_HMAX] * 100.0
-    c1 = par[P_C1]
-    c2 = par[P_C2]
-    c3 = par[P_C3]
-    s_cm = par[P_SCM]
+    arc0 = law.arc_from
+    arcw = law.arc_width
+    zref = law.z_ref
+    ky = law.k_y
+    hmax_cm = law.h_max * 100.0
+    c1 = law.c1
+    c2 = law.c2
+    c3 = law.c3
+    s_cm = law.line_spacing_cm
     ra = 0.0
     rb = 0.0
     rc = 0.0
@@ -93,13 +93,19 @@ def head_load(
     return count
 
 
+@jit_inline
+def scaled_law(law: PickLaw, z_ref: float, k_y: float, h_max: float) -> PickLaw:
+    """`law` at another operating point's load scale (S-O4): Z_ref (N), k_Y and h_max (m) replaced."""
+    return PickLaw(law.arc_from, law.arc_width, z_ref, k_y, h_max, law.c1, law.c2, law.c3, law.line_spacing_cm)
+
+
 @jit
 def head_load_series(
     theta: FloatArray,
     zfac: Float32Array,
     yfac: Float32Array,
     picks: PickArrays,
-    par: FloatArray,
+    law: PickLaw,
     out: FloatArray,
     engaged: npt.NDArray[np.uint16],
 ) -> None:
@@ -107,7 +113,7 @@ def head_load_series(
     loads = np.empty(4)
     beta_cos, beta_sin, beta0, radius = picks  # unpacked once: a tuple passed per call costs refcounts
     for n in range(theta.shape[0]):
-        engaged[n] = head_load(theta[n], zfac, yfac, n, 0.0, beta_cos, beta_sin, beta0, radius, par, loads)
+        engaged[n] = head_load(theta[n], zfac, yfac, n, 0.0, beta_cos, beta_sin, beta0, radius, law, loads)
         for k in range(4):
             out[n, k] = loads[k]
 
@@ -118,7 +124,7 @@ def head_load_series_varying(
     zfac: Float32Array,
     yfac: Float32Array,
     picks: PickArrays,
-    par: FloatArray,
+    law: PickLaw,
     z_ref: FloatArray,
     k_y: FloatArray,
     h_max: FloatArray,
@@ -126,14 +132,11 @@ def head_load_series_varying(
     engaged: npt.NDArray[np.uint16],
 ) -> None:
     """head_load_series with the load scale of each sample's operating point (S-O4): Z_ref (N), k_Y and
-    h_max (m) per sample n, the other slots of `par` as they are."""
+    h_max (m) per sample n, the other fields of `law` as they are."""
     loads = np.empty(4)
-    local = par.copy()
     beta_cos, beta_sin, beta0, radius = picks
     for n in range(theta.shape[0]):
-        local[P_ZREF] = z_ref[n]
-        local[P_KY] = k_y[n]
-        local[P_HMAX] = h_max[n]
+        local = scaled_law(law, z_ref[n], k_y[n], h_max[n])
         engaged[n] = head_load(theta[n], zfac, yfac, n, 0.0, beta_cos, beta_sin, beta0, radius, local, loads)
         for k in range(4):
             out[n, k] = loads[k]

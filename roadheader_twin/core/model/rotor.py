@@ -44,7 +44,6 @@ from roadheader_twin.core.model.bearing import Bearing, make_bearing
 from roadheader_twin.core.model.coupling import add_coupling
 from roadheader_twin.core.model.equilibrium import EquilibriumError, cage_averaged
 from roadheader_twin.core.model.loads import LoadModel, head_loads, load_model
-from roadheader_twin.core.model.slots import N_PAR
 from roadheader_twin.core.model.system import external_force
 from roadheader_twin.errors import TwinError
 
@@ -175,7 +174,7 @@ def mean_load_equilibrium(
 def lateral_load_vector(ra: float, rb: float, dofs: DofSet = ROTOR_DOFS) -> FloatArray:
     """The head load on the lateral DOFs (dofs.lateral): Rb along x_h, Ra along y_h (system.external_force)."""
     force = np.zeros(dofs.n)
-    external_force(np.zeros(N_PAR), np.array([ra, rb, 0.0, 0.0]), force)
+    external_force(0.0, np.array([ra, rb, 0.0, 0.0]), force)
     return force[dofs.lateral]
 
 

@@ -2,20 +2,23 @@
 
 One home each: the mesh-modulated stiffness K(t) (A-S2, A-S3), the external force vector F (A-T2, E-M8), the
 Newmark rates (A-N1), the Newton residual and Jacobian, the step check and the recorded output. The bearing
-force and tangent F_b are bearing.py's; the DOF tables are dofs.py's, passed in the KernelModel. The faults
-that act on K(t) and F (spline wear, head unbalance; docs/faults.md) hook in here, reading the fault
-parameter vector par[P_FAULTS:] (faults.F_*).
+force and tangent F_b are bearing.py's; the DOF tables are dofs.py's. The scalars are the named inputs of
+kernel_inputs.py (Drive, Mesh); the faults that act on K(t) and F (spline wear, head unbalance; docs/faults.md)
+hook in here, reading their FaultInputs fields.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from roadheader_twin.core.dofs import (
+    BEARINGS,
     LOAD_TORQUE_DOF,
+    MESH_COUPLINGS,
     MESH_GC,
     MESH_H,
     MESH_PHASE_DOF,
@@ -30,7 +33,7 @@ from roadheader_twin.core.dofs import (
 from roadheader_twin.core.model.coupling import add_coupling
 from roadheader_twin.core.model.faults import add_unbalance, spline_delta
 from roadheader_twin.core.model.jit import jit, jit_inline
-from roadheader_twin.core.model.slots import P_EPSGC, P_EPSH, P_FAULTS, P_KGC, P_KH, P_MBAR, P_OMEGA, P_TEETH
+from roadheader_twin.core.model.kernel_inputs import Drive, Mesh, SplineWear, Unbalance
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -41,64 +44,100 @@ OK, NOT_FINITE, NO_CONVERGENCE, TOO_LARGE = 0, 1, 2, 3
 N_MESH = 2  # modulations: MESH_GC (k_gc) and MESH_H (k_h)
 
 
+class Shape(NamedTuple):
+    """The shape of the equations: n_dof DOFs, `width` couplings per row of K and C, outer rings on free DOFs
+    (the shell, S-H2) or all grounded (MODEL.md). The model's (KernelModel.shape); the default time loop
+    compiles MODEL.md's in as constants."""
+
+    n_dof: int
+    width: int
+    rings_on_shell: bool
+
+
+class Forces(NamedTuple):
+    """The force terms of one Newton iteration: F (n,), the mesh deltas K(t) - K (N_MESH,) and the bearings'
+    [Fx, Fy, kxx, kxy, kyy] (N_BEARINGS, 5)."""
+
+    external: FloatArray
+    mesh_deltas: FloatArray
+    bearings: FloatArray
+
+
+class EquationsOfMotion(Protocol):
+    """What the residual reads of the kernel's model (kernel_data.KernelModel): M, C and K row-wise, the rings."""
+
+    @property
+    def mass(self) -> FloatArray: ...  # (n,) diagonal of M
+    @property
+    def coupling_dof(self) -> UIntArray: ...  # (n, w) columns of the non-zero K, C entries of each row
+    @property
+    def coupling_k(self) -> FloatArray: ...
+    @property
+    def coupling_c(self) -> FloatArray: ...
+    @property
+    def bearing_rings(self) -> IntArray: ...  # (n_b, 2) x, y DOF of each outer ring, -1: ground
+
+
 @jit
-def mesh_factor(par: FloatArray, wt: float, q: FloatArray) -> float:
+def mesh_factor(mesh: Mesh, wt: float, q: FloatArray) -> float:
     """cos(z (w t + phi_2)) at the nominal head angle wt = w t (rad; Theta(t) when the speed varies, S-O5)
     with the torsion of state q (A-S2, A-N3)."""
-    return math.cos(float(par[P_TEETH]) * (wt + float(q[MESH_PHASE_DOF])))
+    return math.cos(mesh.teeth * (wt + float(q[MESH_PHASE_DOF])))
 
 
 @jit
-def mesh_deltas(par: FloatArray, mesh: float, out: FloatArray) -> None:
-    """Stiffness changes eps k cos(...) of the modulated couplings: out[MESH_GC] (N*m/rad), out[MESH_H] (N/m)."""
-    out[MESH_GC] = par[P_KGC] * par[P_EPSGC] * mesh  # A-S2
-    out[MESH_H] = par[P_KH] * par[P_EPSH] * mesh  # A-S3 (eps_h = 0 by default)
+def mesh_deltas(mesh: Mesh, modulation: float, out: FloatArray) -> None:
+    """Stiffness changes eps k cos(...) of the modulated couplings at modulation = mesh_factor:
+    out[MESH_GC] (N*m/rad), out[MESH_H] (N/m)."""
+    out[MESH_GC] = mesh.kgc * mesh.eps_gc * modulation  # A-S2
+    out[MESH_H] = mesh.kh * mesh.eps_h * modulation  # A-S3 (eps_h = 0 by default)
 
 
 @jit
-def spline_wear_deltas(fault_par: FloatArray, par: FloatArray, mesh: float, t: float, out: FloatArray) -> None:
+def spline_wear_deltas(spline: SplineWear, mesh: Mesh, modulation: float, t: float, out: FloatArray) -> None:
     """out[MESH_GC] of mesh_deltas replaced by the worn k_gc(t) - k_gc from the spline wear's onset (F-S1,
-    F-S2); unchanged while the fault is off. fault_par = par[P_FAULTS:]."""
-    out[MESH_GC] = spline_delta(fault_par, par[P_KGC], par[P_EPSGC], mesh, t, out[MESH_GC])
+    F-S2); unchanged while the fault is off."""
+    out[MESH_GC] = spline_delta(spline, mesh.kgc, mesh.eps_gc, modulation, t, out[MESH_GC])
 
 
 @jit
-def mesh_stiffness(par: FloatArray, mesh: float) -> float:
+def mesh_stiffness(mesh: Mesh, modulation: float) -> float:
     """k_gc(t) = k_gc [1 + eps_gc cos(z (w t + phi_2))] in N*m/rad (A-S2)."""
-    return float(par[P_KGC]) * (1.0 + float(par[P_EPSGC]) * mesh)
+    return mesh.kgc * (1.0 + mesh.eps_gc * modulation)
 
 
-def stiffness_at(stiffness: FloatArray, mesh_couplings: npt.NDArray[np.int64], par: FloatArray, t: float,
+def stiffness_at(stiffness: FloatArray, drive: Drive, mesh: Mesh, spline: SplineWear, t: float,
                  q: FloatArray) -> FloatArray:
-    """The full K(t) at time t (s) and state q: K with the mesh modulation of A-S2/A-S3."""
+    """The full K(t) at time t (s) and state q: K with the mesh modulation of A-S2/A-S3 (and a worn spline's,
+    F-S1, F-S2)."""
     k = stiffness.copy()
     deltas = np.empty(N_MESH)
-    mesh = mesh_factor(par, float(par[P_OMEGA]) * t, q)
-    mesh_deltas(par, mesh, deltas)
-    spline_wear_deltas(par[P_FAULTS:], par, mesh, t, deltas)
-    for a, b, kind in mesh_couplings:
+    modulation = mesh_factor(mesh, drive.omega * t, q)
+    mesh_deltas(mesh, modulation, deltas)
+    spline_wear_deltas(spline, mesh, modulation, t, deltas)
+    for a, b, kind in MESH_COUPLINGS:
         add_coupling(k, int(a), int(b), float(deltas[kind]))
     return k
 
 
 @jit
-def external_force(par: FloatArray, loads: FloatArray, out: FloatArray) -> None:
+def external_force(mean_torque: float, loads: FloatArray, out: FloatArray) -> None:
     """F of the equations of motion from the head loads [Ra, Rb, Rc, M] (eqs 29-31).
 
-    The motor torque Mbar on phi1 (A-T2; its slope c_m is in C), Rb along x_h, Ra along y_h, the load torque
-    as -M (E-M8). The other entries of `out` are left as they are (zero).
+    The motor torque Mbar (N*m) on phi1 (A-T2; its slope c_m is in C), Rb along x_h, Ra along y_h, the load
+    torque as -M (E-M8). The other entries of `out` are left as they are (zero).
     """
-    out[MOTOR_DOF] = par[P_MBAR]
+    out[MOTOR_DOF] = mean_torque
     out[RB_DOF] = loads[1]
     out[RA_DOF] = loads[0]
     out[LOAD_TORQUE_DOF] = -loads[3]
 
 
 @jit
-def add_fault_force(fault_par: FloatArray, omega: float, t: float, head_angle: float, out: FloatArray) -> None:
+def add_fault_force(unbalance: Unbalance, omega: float, t: float, head_angle: float, out: FloatArray) -> None:
     """Add the faults' forces to F at time t (s): the head unbalance m e w^2 turning with the head angle
     w t + phi_h (rad) on x_h, y_h (F-U1..F-U3). Nothing while the fault is off."""
-    add_unbalance(fault_par, omega, t, head_angle, out, XH, YH)
+    add_unbalance(unbalance, omega, t, head_angle, out, XH, YH)
 
 
 @jit_inline
@@ -199,48 +238,41 @@ def newmark_rates(
 
 @jit_inline
 def residual(
-    mass: FloatArray,
-    coupling_dof: UIntArray,
-    coupling_k: FloatArray,
-    coupling_c: FloatArray,
-    couplings: IntArray,
-    bearing_dofs: IntArray,
+    model: EquationsOfMotion,
+    shape: Shape,
     qn: FloatArray,
     vn: FloatArray,
     an: FloatArray,
-    fext: FloatArray,
-    deltas: FloatArray,
-    bearings: FloatArray,
+    forces: Forces,
     out: FloatArray,
-    bearing_rings: IntArray,
-    n_dof: int = 0,
-    width: int = 0,
-    rings_on_shell: bool = True,
 ) -> None:
-    """out = -(M a + C v + K(t) q + F_b - F), the right-hand side of the Newton step.
+    """out = -(M a + C v + K(t) q + F_b - F) at the trial state (qn, vn, an), the right-hand side of the
+    Newton step.
 
-    M, C and K as the KernelModel's mass and couplings, K(t) - K as the mesh deltas, F_b as `bearings`
-    (on the spindle, and its reaction on the outer ring where that is a shell DOF, S-H2). n_dof, width,
-    rings_on_shell: the shape when the kernel knows it at compile time (constant loop bounds, no ring test),
-    0 and True: read from the arrays.
+    M, C and K as the model's mass and couplings, K(t) - K as the mesh deltas, F_b as the bearings' forces
+    (on the spindle, and its reaction on the outer ring where that is a shell DOF, S-H2). The shape is the
+    model's (or, in the default loop, MODEL.md's compiled in: constant loop bounds, no ring test).
     """
-    n = n_dof if n_dof > 0 else mass.shape[0]
+    mass, coupling_dof, coupling_k, coupling_c = model.mass, model.coupling_dof, model.coupling_k, model.coupling_c
+    bearing_rings = model.bearing_rings
+    fext, deltas, bearings = forces
+    n, width, rings_on_shell = shape
     for i in range(n):
         acc = mass[i] * an[i] - fext[i]
-        for k in range(width if width > 0 else coupling_dof.shape[1]):
+        for k in range(width):
             j = coupling_dof[i, k]
             acc += coupling_c[i, k] * vn[j] + coupling_k[i, k] * qn[j]
         out[i] = acc
     for c in range(N_MESH_COUPLINGS):  # time-varying mesh stiffness (A-S2, A-S3)
-        delta = deltas[couplings[c, 2]]
+        delta = deltas[MESH_COUPLINGS[c, 2]]
         if delta != 0.0:
-            a, b = couplings[c, 0], couplings[c, 1]
+            a, b = MESH_COUPLINGS[c, 0], MESH_COUPLINGS[c, 1]
             force = delta * (qn[a] - qn[b])
             out[a] += force
             out[b] -= force
     for b in range(N_BEARINGS):  # Hertz bearings (E-M7, A-B2)
-        out[bearing_dofs[b, 0]] += bearings[b, 0]
-        out[bearing_dofs[b, 1]] += bearings[b, 1]
+        out[BEARINGS[b, 0]] += bearings[b, 0]
+        out[BEARINGS[b, 1]] += bearings[b, 1]
         if rings_on_shell and bearing_rings[b, 0] >= 0:  # the outer ring on the shell takes the reaction (S-H2)
             out[bearing_rings[b, 0]] -= bearings[b, 0]
             out[bearing_rings[b, 1]] -= bearings[b, 1]

@@ -16,7 +16,7 @@ from roadheader_twin.core.model.loads import (
     head_loads,
     load_model,
     pick_arrays,
-    pick_parameters,
+    pick_law,
 )
 from roadheader_twin.core.model.projection import head_load_series
 from roadheader_twin.core.model.rotor import mean_head_load
@@ -84,7 +84,7 @@ def test_compiled_projection_equals_the_vectorised_one(fp6) -> None:
     ra, rb, rc, m, count = head_loads(model, theta, z_f.astype(float), y_f.astype(float))
     out = np.empty((200, 4))
     engaged = np.empty(200, dtype=np.uint16)
-    head_load_series(theta, z_f, y_f, pick_arrays(model.layout), pick_parameters(model), out, engaged)
+    head_load_series(theta, z_f, y_f, pick_arrays(model.layout), pick_law(model), out, engaged)
     assert np.allclose(out, np.column_stack([ra, rb, rc, m]), rtol=1e-10, atol=1e-6)
     assert np.array_equal(engaged, count)
 

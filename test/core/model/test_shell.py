@@ -17,9 +17,9 @@ from roadheader_twin.core.model.linsolve import newton_solve
 from roadheader_twin.core.model.loads import LoadGenerator
 from roadheader_twin.core.model.modes import modal_analysis
 from roadheader_twin.core.model.rotor import build_rotor
-from roadheader_twin.core.model.slots import P_OMEGA
 from roadheader_twin.core.model.system import (
     N_MESH,
+    Forces,
     mesh_deltas,
     mesh_factor,
     newmark_rates,
@@ -90,23 +90,22 @@ def test_shell_matrices_and_boom_mode() -> None:
 
 def residual_and_jacobian(integ: RotorIntegrator, qn: FloatArray, t: float) -> tuple[FloatArray, FloatArray]:
     """The kernel's Newton residual and Jacobian at trial state qn for the step ending at t."""
-    m, par = integ.model, integ.par
+    m = integ.model
     n = qn.shape[0]
     dt = m.settings.dt
     vn, an, res = np.empty(n), np.empty(n), np.empty(n)
     newmark_rates(qn, integ.q, integ.v, integ.a, dt, 4.0 / dt**2, 2.0 / dt, vn, an)
     deltas = np.empty(N_MESH)
-    mesh_deltas(par, mesh_factor(par, float(par[P_OMEGA]) * t, integ.q), deltas)
+    mesh_deltas(m.mesh, mesh_factor(m.mesh, m.drive.omega * t, integ.q), deltas)
     n_roll = m.roller_cos.shape[0]
     cos_dir, sin_dir = np.empty(n_roll), np.empty(n_roll)
-    all_roller_directions(BEARINGS, m.bearing_par, m.roller_start, m.roller_cos, m.roller_sin,
-                          float(par[P_OMEGA]) * t, integ.q, cos_dir, sin_dir)
+    all_roller_directions(BEARINGS, m.bearing_table, m.roller_start, m.roller_cos, m.roller_sin,
+                          m.drive.omega * t, integ.q, cos_dir, sin_dir)
     bearings = np.empty((2, 5))
     gaps = np.empty(n_roll)
-    healthy_gaps(m.bearing_par, m.roller_start, gaps)
-    all_bearing_forces(BEARINGS, m.bearing_par, m.roller_start, qn, cos_dir, sin_dir, gaps, bearings, m.bearing_rings)
-    residual(m.mass, m.coupling_dof, m.coupling_k, m.coupling_c, MESH_COUPLINGS, BEARINGS,
-             qn, vn, an, np.zeros(n), deltas, bearings, res, m.bearing_rings)
+    healthy_gaps(m.bearing_table, m.roller_start, gaps)
+    all_bearing_forces(BEARINGS, m.bearing_table, m.roller_start, qn, cos_dir, sin_dir, gaps, bearings, m.bearing_rings)
+    residual(m, m.shape, qn, vn, an, Forces(np.zeros(n), deltas, bearings), res)
     jac_t, jac = m.jac0.copy(), m.jac0.copy()
     set_mesh_jacobian(MESH_COUPLINGS, m.jac0, deltas, jac_t, jac)
     set_bearing_jacobian(BEARINGS, bearings, jac_t, jac, m.bearing_rings)
