@@ -9,9 +9,9 @@ takes the minimum over the rounds. Works on trees back to 243831f (before the ke
     concatenation of the outputs, ~60 ns/step here), `kernel` the compiled time loop's call inside it;
   * --cold: compile_kernels (or 243831f's simulate.compile_kernels) with an empty numba cache
     (NUMBA_CACHE_DIR set to a new temporary folder, as after deleting __pycache__/*.nb[ic]), then warm;
-    --set adds overrides (e.g. shell.enabled=true).
+    --set adds overrides (e.g. shell.enabled=true) to either.
 
-usage: .venv/bin/python benchmarks/bench_kernel_ab.py [--rounds 5] [--repeat 15] TREE [TREE ...]
+usage: .venv/bin/python benchmarks/bench_kernel_ab.py [--rounds 5] [--repeat 15] [--set KEY=VALUE] TREE [TREE ...]
        .venv/bin/python benchmarks/bench_kernel_ab.py --cold [--rounds 2] [--set KEY=VALUE] TREE [TREE ...]
 """
 
@@ -34,6 +34,7 @@ from roadheader_twin.core.model import newmark
 from roadheader_twin.core.model.integrator import RotorIntegrator
 from roadheader_twin.core.model.loads import LoadGenerator
 repeat = int(sys.argv[1])
+overrides = sys.argv[2:]  # --set KEY=VALUE (e.g. shell.enabled=true)
 spent = [0.0]
 def timed(kernel):
     def call(*args):
@@ -44,14 +45,14 @@ def timed(kernel):
     return call
 if hasattr(im, "kernel_for"):  # the per-shape time loops (issue 8 parity)
     pick = im.kernel_for
-    im.kernel_for = lambda model: timed(pick(model))
+    im.kernel_for = lambda model, *rest: timed(pick(model, *rest))
 elif hasattr(im, "newmark_advance"):
     im.newmark_advance = timed(im.newmark_advance)
 else:  # 243831f calls it through the module
     newmark.newmark_advance = timed(newmark.newmark_advance)
 figures = {}
 for condition in ("fp6", "fp10"):
-    config = load_config(condition, ["integrator.warmup=0"])
+    config = load_config(condition, ["integrator.warmup=0", *overrides])
     generator = LoadGenerator(config, seed=1, duration=2.0)
     block = generator.next_block(generator.n_load)
     integrator = RotorIntegrator(config)
@@ -120,7 +121,7 @@ def main() -> int:
                 row = {"cold wall s": float(cold["wall"]), "cold CPU s": float(cold["cpu"]),
                        "warm wall s": float(warm["wall"])}
             else:
-                figures = run(tree, SPEED, [str(args.repeat)], dict(os.environ))
+                figures = run(tree, SPEED, [str(args.repeat), *args.overrides], dict(os.environ))
                 row = {f"{c} {k}": float(v) for c, entry in figures.items() for k, v in entry.items()}
             best[name] = {k: min(v, best.get(name, {}).get(k, v)) for k, v in row.items()}
             print(f"round {round_no} {name}: " + ", ".join(f"{k} {v:.2f}" if args.cold else f"{k} {v:.0f}"

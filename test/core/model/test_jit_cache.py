@@ -1,5 +1,7 @@
-"""The kernels' numba cache follows the layout files by itself (model/jit.py): a change of slots.py, dofs.py,
-faults.py or kernel_data.py changes every cache key, so no stale compiled constant survives it."""
+"""The kernels' numba cache follows their inputs by itself (model/jit.py): a change of the files the time loop
+compiles in (dofs.py's tables, the inlined helpers' modules) changes every cache key, and so does a change of a
+named tuple's fields (kernel_inputs.py), reordered ones of the same type included, so no stale compiled code
+survives either."""
 
 from __future__ import annotations
 
@@ -7,6 +9,8 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 from roadheader_twin.core.model import jit
 
@@ -58,5 +62,47 @@ def test_the_digest_covers_the_layout_files(tmp_path: Path) -> None:
         copy.write_bytes(path.read_bytes())
         copies.append(copy)
     assert jit.layout_digest(copies) == jit.LAYOUT_DIGEST
-    copies[0].write_text(copies[0].read_text().replace("P_OMEGA, P_MBAR", "P_MBAR, P_OMEGA", 1))
+    copies[0].write_bytes(copies[0].read_bytes() + b"\n")
     assert jit.layout_digest(copies) != jit.LAYOUT_DIGEST
+
+
+TUPLE_PROBE = """
+import sys
+from roadheader_twin.core.model import jit
+if sys.argv[1:] == ["plain"]:
+    jit.tuple_layouts = lambda signature: ()  # numba's own key: class and field types only
+from probe_inputs import Pair
+from probe_reader import first
+print(first(Pair(a=1.0, b=2.0)), first.stats.cache_hits.get(first.signatures[0], 0))
+"""
+
+READER = """
+from roadheader_twin.core.model.jit import jit
+
+@jit
+def first(pair):
+    return pair.a
+"""
+
+
+def tuple_probe(tmp: Path, fields: str, *args: str) -> tuple[float, int]:
+    """Run first(Pair(a=1, b=2)) in a fresh process with Pair's fields in this order: (value, cache hits)."""
+    (tmp / "probe_inputs.py").write_text(f"from typing import NamedTuple\n\nclass Pair(NamedTuple):\n{fields}")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / "cache"), "PYTHONPATH": f"{tmp}{os.pathsep}{Path.cwd()}"}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    done = subprocess.run([sys.executable, "-c", TUPLE_PROBE, *args], capture_output=True, text=True, env=env,
+                          check=True, cwd=tmp, timeout=300)
+    value, hits = done.stdout.split()
+    return float(value), int(hits)
+
+
+@pytest.mark.parametrize("key", ["layout", "plain"])
+def test_reordered_named_tuple_fields_miss_the_cache(tmp_path: Path, key: str) -> None:
+    """Pair(a, b) -> Pair(b, a), both float: numba's own key takes the old code (reads the old slot of a: 2.0);
+    with the field names in the key the reader is compiled afresh and reads a = 1.0."""
+    (tmp_path / "probe_reader.py").write_text(READER)
+    args = ("plain",) if key == "plain" else ()
+    assert tuple_probe(tmp_path, "    a: float\n    b: float\n", *args) == (1.0, 0)
+    assert tuple_probe(tmp_path, "    a: float\n    b: float\n", *args) == (1.0, 1)
+    swapped = tuple_probe(tmp_path, "    b: float\n    a: float\n", *args)
+    assert swapped == ((2.0, 1) if key == "plain" else (1.0, 0))
