@@ -152,7 +152,7 @@ def all_roller_directions(
     """roller_directions of every bearing (KernelModel's tables) at the nominal head angle wt (rad: w t, or
     Theta(t) when the speed varies, S-O5) and state q (A-N3)."""
     for b in range(N_BEARINGS):
-        angle = bearing_table[b].cage_ratio * (wt + q[bearing_dofs[b, 2]])  # eq 15, cage_angle with w t = wt
+        angle = bearing_table[b]["cage_ratio"] * (wt + q[bearing_dofs[b, 2]])  # eq 15, cage_angle with w t = wt
         roller_directions(angle, roller_cos, roller_sin, cos_out, sin_out, roller_start[b], roller_start[b + 1])
 
 
@@ -161,7 +161,7 @@ def healthy_gaps(bearing_table: BearingTable, roller_start: UIntArray, gaps_out:
     """gaps_out = gamma_0 of each roller's bearing (eq 17, no fault)."""
     for b in range(N_BEARINGS):
         for i in range(roller_start[b], roller_start[b + 1]):
-            gaps_out[i] = bearing_table[b].clearance
+            gaps_out[i] = bearing_table[b]["clearance"]
 
 
 @jit
@@ -179,8 +179,8 @@ def all_roller_gaps(
     state q (A-N3); healthy: gamma_0."""
     for b in range(N_BEARINGS):
         spin = wt + q[bearing_dofs[b, 2]]  # inner ring angle w t + phi_j (E-M2)
-        cage = bearing_table[b].cage_ratio * spin
-        clearance = bearing_table[b].clearance
+        cage = bearing_table[b]["cage_ratio"] * spin
+        clearance = bearing_table[b]["clearance"]
         roller_gaps(faults, b, clearance, cage, spin, t, roller_start[b], roller_start[b + 1], gaps_out)
 
 
@@ -216,11 +216,11 @@ def all_bearing_forces(
             sin_dir,
             roller_start[b],
             roller_start[b + 1],
-            bearing_table[b].kc,
+            bearing_table[b]["kc"],
             gaps,
             out,
             b,
-            bearing_table[b].clearance,
+            bearing_table[b]["clearance"],
             per_roller,
         )
 

@@ -36,9 +36,10 @@ def test_each_shape_gets_its_time_loop() -> None:
     assert newmark.kernel_for(default) is newmark.newmark_advance
     assert newmark.kernel_for(shell) is newmark.newmark_advance_any
     assert newmark.kernel_for(shell, scheduled=True) is newmark.newmark_scheduled_any
-    # the loop follows the model's shell flag; a flag that contradicts the arrays is refused, not compiled
-    with pytest.raises(ValueError, match="11 DOFs"):
-        newmark.kernel_for(shell._replace(shell=False))
+    assert default.shape == newmark.DEFAULT_SHAPE and shell.shape.n_dof == 11 and shell.shape.rings_on_shell
+    # the loop follows the model's shape; a shape that contradicts the arrays is refused, not compiled
+    with pytest.raises(ValueError, match=r"shape \(9, \d+, False\) holds arrays of shape \(11, \d+, True\)"):
+        newmark.kernel_for(shell._replace(shape=newmark.DEFAULT_SHAPE))
 
 
 def test_a_default_run_compiles_only_its_loop_and_the_set_up_warms_both() -> None:
