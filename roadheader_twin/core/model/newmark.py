@@ -43,7 +43,6 @@ from roadheader_twin.core.model.projection import head_load, scaled_law
 from roadheader_twin.core.model.system import (
     N_MESH,
     OK,
-    Forces,
     Shape,
     add_fault_force,
     check_step,
@@ -100,6 +99,7 @@ def time_loop(shape: Shape | None, scheduled: bool = False) -> TimeLoop:
     ) -> int:
         q, v, a = state.q, state.v, state.a
         mass, jac0 = model.mass, model.jac0
+        coupling_dof, coupling_k, coupling_c = model.coupling_dof, model.coupling_k, model.coupling_c
         # The DOF tables every DOF set shares are dofs.py's module arrays, which numba compiles in as constants:
         # with the helpers' loops unrolled, every index is then known at compile time (measured ~130 ns/step
         # faster than passing them in the KernelModel, docs/BENCHMARKS.md). What the shell option changes (the
@@ -143,7 +143,6 @@ def time_loop(shape: Shape | None, scheduled: bool = False) -> TimeLoop:
         cos_dir = np.empty(roller_cos.shape[0])
         sin_dir = np.empty(roller_cos.shape[0])
         gaps = np.empty(roller_cos.shape[0])
-        forces = Forces(fext, deltas, bearings)  # built once: the residual's force terms, filled in place
         healthy_gaps(bearing_table, roller_start, gaps)
         gaps_vary = bearing_faults_on(faults)
         forces_vary = force_faults_on(faults)  # one test per block, not per step
@@ -203,7 +202,10 @@ def time_loop(shape: Shape | None, scheduled: bool = False) -> TimeLoop:
                     bearing_dofs, bearing_table, roller_start, qn, cos_dir, sin_dir, gaps, bearings, bearing_rings,
                     rings_on_shell, gaps_vary,
                 )
-                residual(model, dims, qn, vn, an, forces, res)
+                residual(
+                    mass, coupling_dof, coupling_k, coupling_c, bearing_rings, dims, qn, vn, an, fext, deltas, bearings,
+                    res,
+                )
                 if scheduled:  # A-T2: the motor slope of the set point in force, c_m(t) phi1'
                     res[MOTOR_DOF] -= motor_slope * vn[MOTOR_DOF]
                 set_bearing_jacobian(bearing_dofs, bearings, jac_t, jac, bearing_rings, rings_on_shell)

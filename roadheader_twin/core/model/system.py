@@ -10,7 +10,7 @@ hook in here, reading their FaultInputs fields.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -52,30 +52,6 @@ class Shape(NamedTuple):
     n_dof: int
     width: int
     rings_on_shell: bool
-
-
-class Forces(NamedTuple):
-    """The force terms of one Newton iteration: F (n,), the mesh deltas K(t) - K (N_MESH,) and the bearings'
-    [Fx, Fy, kxx, kxy, kyy] (N_BEARINGS, 5)."""
-
-    external: FloatArray
-    mesh_deltas: FloatArray
-    bearings: FloatArray
-
-
-class EquationsOfMotion(Protocol):
-    """What the residual reads of the kernel's model (kernel_data.KernelModel): M, C and K row-wise, the rings."""
-
-    @property
-    def mass(self) -> FloatArray: ...  # (n,) diagonal of M
-    @property
-    def coupling_dof(self) -> UIntArray: ...  # (n, w) columns of the non-zero K, C entries of each row
-    @property
-    def coupling_k(self) -> FloatArray: ...
-    @property
-    def coupling_c(self) -> FloatArray: ...
-    @property
-    def bearing_rings(self) -> IntArray: ...  # (n_b, 2) x, y DOF of each outer ring, -1: ground
 
 
 @jit
@@ -238,24 +214,30 @@ def newmark_rates(
 
 @jit_inline
 def residual(
-    model: EquationsOfMotion,
+    mass: FloatArray,
+    coupling_dof: UIntArray,
+    coupling_k: FloatArray,
+    coupling_c: FloatArray,
+    bearing_rings: IntArray,
     shape: Shape,
     qn: FloatArray,
     vn: FloatArray,
     an: FloatArray,
-    forces: Forces,
+    fext: FloatArray,
+    deltas: FloatArray,
+    bearings: FloatArray,
     out: FloatArray,
 ) -> None:
     """out = -(M a + C v + K(t) q + F_b - F) at the trial state (qn, vn, an), the right-hand side of the
     Newton step.
 
-    M, C and K as the model's mass and couplings, K(t) - K as the mesh deltas, F_b as the bearings' forces
-    (on the spindle, and its reaction on the outer ring where that is a shell DOF, S-H2). The shape is the
-    model's (or, in the default loop, MODEL.md's compiled in: constant loop bounds, no ring test).
+    M, C and K as the KernelModel's mass and row-wise couplings, K(t) - K as the mesh deltas, F_b as
+    `bearings` (on the spindle, and its reaction on the outer ring bearing_rings[b] where that is a shell DOF,
+    S-H2); F as fext. The shape is the model's (or, in the default loop, MODEL.md's compiled in: constant loop
+    bounds, no ring test). The arrays come one by one, not grouped in tuples: a tuple's arrays taken out in
+    this inlined helper cost reference counts at every Newton iteration of the generic (shell) loop, whose
+    loops LLVM cannot unroll (measured ~5 %, docs/BENCHMARKS.md).
     """
-    mass, coupling_dof, coupling_k, coupling_c = model.mass, model.coupling_dof, model.coupling_k, model.coupling_c
-    bearing_rings = model.bearing_rings
-    fext, deltas, bearings = forces
     n, width, rings_on_shell = shape
     for i in range(n):
         acc = mass[i] * an[i] - fext[i]

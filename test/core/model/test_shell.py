@@ -19,7 +19,6 @@ from roadheader_twin.core.model.modes import modal_analysis
 from roadheader_twin.core.model.rotor import build_rotor
 from roadheader_twin.core.model.system import (
     N_MESH,
-    Forces,
     mesh_deltas,
     mesh_factor,
     newmark_rates,
@@ -105,7 +104,8 @@ def residual_and_jacobian(integ: RotorIntegrator, qn: FloatArray, t: float) -> t
     gaps = np.empty(n_roll)
     healthy_gaps(m.bearing_table, m.roller_start, gaps)
     all_bearing_forces(BEARINGS, m.bearing_table, m.roller_start, qn, cos_dir, sin_dir, gaps, bearings, m.bearing_rings)
-    residual(m, m.shape, qn, vn, an, Forces(np.zeros(n), deltas, bearings), res)
+    residual(m.mass, m.coupling_dof, m.coupling_k, m.coupling_c, m.bearing_rings, m.shape,
+             qn, vn, an, np.zeros(n), deltas, bearings, res)
     jac_t, jac = m.jac0.copy(), m.jac0.copy()
     set_mesh_jacobian(MESH_COUPLINGS, m.jac0, deltas, jac_t, jac)
     set_bearing_jacobian(BEARINGS, bearings, jac_t, jac, m.bearing_rings)
