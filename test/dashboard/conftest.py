@@ -46,7 +46,7 @@ def start_dashboard(domain: int, out: Path, extra: list[str]) -> tuple[Any, dict
 @pytest.fixture(scope="module")  # stopped after each module: a session-long looping player slowed later DDS tests
 def live_dashboard(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveDashboard]:
     dds_helpers.ensure_interfaces_built()
-    domain = 1 + (dds_helpers.private_domain_id() + 50) % 101  # not the test process's: later DDS tests share that
+    domain = dds_helpers.private_domain_id("live_dashboard")  # not the test process's: later DDS tests use that
     out = tmp_path_factory.mktemp("dashboard")
     env = pipeline_helpers.node_env(domain)
     procs: dict[str, Any] = {}

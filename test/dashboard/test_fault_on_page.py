@@ -131,9 +131,8 @@ def test_a_fault_switched_on_mid_run_moves_its_diagnostics_level_and_the_page_sh
             "--monitor-param", f"alert_mm_s={alert:.3f}", "--monitor-param", f"trip_mm_s={trip:.3f}"]
     for override in FAULT:
         args += ["--set", override]
-    # the next domain: the package's live_dashboard fixture (the sample bag, default thresholds) holds this
-    # process's own one while the package's tests run
-    domain = 1 + dds_helpers.private_domain_id() % 101
+    # a domain of its own: the package's live_dashboard fixture (the sample bag, default thresholds) has another
+    domain = dds_helpers.private_domain_id("fault_on_page")
     proc = subprocess.Popen(args, env=dds_helpers.dds_env(domain), cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     shot = tmp_path / "fault_page.png"

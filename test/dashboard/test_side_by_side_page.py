@@ -132,7 +132,7 @@ async def load(url: str, profile: Path, shot: Path) -> dict[str, Any]:
 
 def test_twin_and_machine_side_by_side(tmp_path: Path) -> None:
     dds_helpers.ensure_interfaces_built()
-    domain = 1 + (dds_helpers.private_domain_id() + 23) % 101
+    domain = dds_helpers.private_domain_id("side_by_side")
     env = pipeline_helpers.node_env(domain)
     baseline = tmp_path / "baseline.yaml"
     write_baseline(synthetic_baseline(), baseline)

@@ -1,8 +1,9 @@
 """Small helpers for tests that talk over a real DDS graph (rclpy + rmw_fastrtps_cpp from the venv).
 
-Each test run gets a private ROS domain on this host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), so
-concurrent runs and any other ROS graph on the machine do not see each other. Node processes are started
-in their own process group and stopped by group, so nothing outlives a test.
+Each test process gets a private ROS domain on this host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), so
+concurrent runs (other pytest processes, pytest-xdist workers) and any other ROS graph on the machine do not
+see each other: the domain is claimed with an exclusive lock file (private_domain_id), not guessed from the
+pid. Node processes are started in their own process group and stopped by group, so nothing outlives a test.
 
 Import as `import dds_helpers` from test files in this directory (pytest puts test/ros on sys.path).
 """
@@ -10,10 +11,12 @@ Import as `import dds_helpers` from test files in this directory (pytest puts te
 from __future__ import annotations
 
 import array
+import fcntl
 import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager, suppress
@@ -31,16 +34,44 @@ DOMAIN_ID_ENV = "ROADHEADER_TEST_DOMAIN_ID"
 _CLEARED = ("ROS_LOCALHOST_ONLY", "ROS_STATIC_PEERS", "ROS_DISCOVERY_SERVER", "FASTDDS_DEFAULT_PROFILES_FILE")
 
 
-def private_domain_id() -> int:
-    """A ROS domain for this test process: $ROADHEADER_TEST_DOMAIN_ID, else 1 + pid % 101.
+DOMAIN_IDS = range(1, 102)  # the ids that are safe on Linux (higher ones map to ports in the ephemeral range)
+DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / "roadheader_twin_test_domains"
+_claimed: dict[str, tuple[int, int]] = {}  # purpose -> (domain id, the open lock file's descriptor)
 
-    1..101 is the range that is safe on Linux (higher ids map to ports in the ephemeral range); 0, the
-    default domain, is left to interactive use.
+
+def private_domain_id(purpose: str = "") -> int:
+    """A ROS domain for this test process: $ROADHEADER_TEST_DOMAIN_ID, else one no other live process holds.
+
+    The id is claimed once per process and `purpose` with an exclusive flock on DOMAIN_LOCK_DIR/<id>.lock,
+    held until the process exits (the kernel drops it even on SIGKILL), so two concurrent pytest processes
+    or xdist workers never share a domain (the old `1 + pid % 101` collided for pids 101 apart, and a test's
+    "other" domain `1 + (own + k) % 101` could be another process's own). A separate `purpose` (e.g. a
+    module's live dashboard that should not see the test's own graph) gets a domain of its own. The search
+    starts at the pid's slot, so concurrent processes rarely contend. 0, the default domain, is left to
+    interactive use. With the override every purpose shares the one given domain.
     """
     override = os.environ.get(DOMAIN_ID_ENV)
     if override:
         return int(override)
-    return 1 + os.getpid() % 101
+    if purpose not in _claimed:
+        _claimed[purpose] = claim_domain(os.getpid() + len(_claimed))
+    return _claimed[purpose][0]
+
+
+def claim_domain(start: int) -> tuple[int, int]:
+    """(domain id, lock descriptor): the first id of DOMAIN_IDS from slot `start` whose lock is free."""
+    DOMAIN_LOCK_DIR.mkdir(mode=0o777, exist_ok=True)
+    for offset in range(len(DOMAIN_IDS)):
+        domain = DOMAIN_IDS[(start + offset) % len(DOMAIN_IDS)]
+        descriptor = os.open(DOMAIN_LOCK_DIR / f"{domain}.lock", os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(descriptor)
+            continue
+        return domain, descriptor
+    raise RuntimeError(f"every test ROS domain {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1} is held by a live "
+                       f"process (locks in {DOMAIN_LOCK_DIR})")
 
 
 def dds_overrides(domain_id: int) -> dict[str, str]:
