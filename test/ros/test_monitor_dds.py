@@ -9,24 +9,18 @@ changes a threshold while the node runs, calls ~/reset_alarms, and sees the stat
 from __future__ import annotations
 
 import os
-import threading
 import time
-from collections import defaultdict
 from typing import Any
 
 import dds_helpers
 import numpy as np
 import pipeline_helpers
 import pytest
-import rclpy
+from dds_peer import DdsPeer
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, RotorState, Spectrum
 from std_srvs.srv import Trigger
 
@@ -57,60 +51,20 @@ def double(value: float) -> ParameterValue:
     return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
 
 
-class Peer:
+class Peer(DdsPeer):
     """The test's own node: publishes the inputs, collects the outputs, calls the services."""
 
     def __init__(self, domain: int) -> None:
-        with dds_helpers.environ_set(dds_helpers.dds_overrides(domain)):
-            self.context = Context()
-            rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-            self.node = Node(f"test_monitor_peer_{os.getpid()}", context=self.context)
+        super().__init__(domain, f"test_monitor_peer_{os.getpid()}", {
+            "/roadheader/condition": ConditionIndicators,
+            "/roadheader/spectrum": Spectrum,
+            "/diagnostics": DiagnosticArray,
+        })
         reliable = qos.keep_all_reliable()
         self.pub_acc = self.node.create_publisher(AccelerationBlock, "/roadheader/acceleration", reliable)
         self.pub_state = self.node.create_publisher(RotorState, "/roadheader/rotor_state", reliable)
-        self.got: dict[str, list[Any]] = defaultdict(list)
-        self.lock = threading.Lock()
-        for topic, kind in (
-            ("/roadheader/condition", ConditionIndicators),
-            ("/roadheader/spectrum", Spectrum),
-            ("/diagnostics", DiagnosticArray),
-        ):
-            self.node.create_subscription(kind, topic, self._keep(topic), reliable)
         self.set_params = self.node.create_client(SetParameters, "/roadheader/monitor/set_parameters")
         self.reset = self.node.create_client(Trigger, "/roadheader/monitor/reset_alarms")
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.stop = False
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _keep(self, topic: str) -> Any:
-        def keep(msg: Any) -> None:
-            with self.lock:
-                self.got[topic].append(msg)
-
-        return keep
-
-    def _spin(self) -> None:
-        while not self.stop:
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def count(self, topic: str) -> int:
-        with self.lock:
-            return len(self.got[topic])
-
-    def call(self, client: Any, request: Any, timeout: float = 20.0) -> Any:
-        dds_helpers.wait_until(client.service_is_ready, timeout, f"service {client.srv_name}")
-        future = client.call_async(request)
-        dds_helpers.wait_until(future.done, timeout, f"reply of {client.srv_name}")
-        return future.result()
-
-    def close(self) -> None:
-        self.stop = True
-        self.thread.join(timeout=5)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture(scope="module")
@@ -150,10 +104,9 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         reset_reply = peer.call(peer.reset, Trigger.Request())
         n_diag = peer.count("/diagnostics")
         dds_helpers.wait_until(
-            lambda: any(s.level == b"\x03" for m in peer.got["/diagnostics"][n_diag:] for s in m.status), 20, "STALE"
+            lambda: any(s.level == b"\x03" for m in peer.got("/diagnostics")[n_diag:] for s in m.status), 20, "STALE"
         )
-        with peer.lock:
-            got = {k: list(v) for k, v in peer.got.items()}
+        got = peer.snapshot()
     finally:
         output = dds_helpers.stop_process_group(proc)
         peer.close()

@@ -255,8 +255,8 @@ def test_paced_mode_runs_at_wall_clock_rate(tmp_path: Path) -> None:
             output, _ = proc.communicate(timeout=90)
         finally:
             dds_helpers.stop_process_group(proc)
-        clock = list(c.messages[topics.CLOCK])
-        blocks = [sensor_block_from_msg(m) for _, m in c.messages[topics.ACCELERATION]]
+        clock = c.messages(topics.CLOCK)
+        blocks = [sensor_block_from_msg(m) for m in c.got(topics.ACCELERATION)]
     assert proc.returncode == 0, output
     ticks = [(t, m.clock.sec + m.clock.nanosec * 1e-9) for t, m in clock]
     (w0, _), (w1, _) = ticks[0], ticks[-1]

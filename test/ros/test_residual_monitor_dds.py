@@ -8,21 +8,15 @@ against a trip band of 20 mm/s: ERROR on the residual topic and on /diagnostics)
 from __future__ import annotations
 
 import os
-import threading
 import time
-from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
 import dds_helpers
 import pipeline_helpers
 import pytest
-import rclpy
+from dds_peer import DdsPeer
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from residual_helpers import EDGES, TWIN, synthetic_baseline
 from roadheader_twin_msgs.msg import ConditionIndicators
 
@@ -54,48 +48,15 @@ def machine_scales() -> list[float]:
     return [1.0] * N_SAME + [2.0] * N_DOUBLE
 
 
-class Peer:
+class Peer(DdsPeer):
     """Publishes both sides' ConditionIndicators, collects residual and /diagnostics."""
 
     def __init__(self, domain: int) -> None:
-        with dds_helpers.environ_set(dds_helpers.dds_overrides(domain)):
-            self.context = Context()
-            rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-            self.node = Node(f"test_residual_peer_{os.getpid()}", context=self.context)
+        super().__init__(domain, f"test_residual_peer_{os.getpid()}",
+                         {"/roadheader/residual": ConditionIndicators, "/diagnostics": DiagnosticArray})
         reliable = qos.keep_all_reliable()
         self.pub_twin = self.node.create_publisher(ConditionIndicators, "/roadheader/condition", reliable)
         self.pub_machine = self.node.create_publisher(ConditionIndicators, "/machine/condition", reliable)
-        self.got: dict[str, list[Any]] = defaultdict(list)
-        self.lock = threading.Lock()
-        for topic, kind in (("/roadheader/residual", ConditionIndicators), ("/diagnostics", DiagnosticArray)):
-            self.node.create_subscription(kind, topic, self._keep(topic), reliable)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.stop = False
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _keep(self, topic: str) -> Any:
-        def keep(msg: Any) -> None:
-            with self.lock:
-                self.got[topic].append(msg)
-
-        return keep
-
-    def _spin(self) -> None:
-        while not self.stop:
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def count(self, topic: str) -> int:
-        with self.lock:
-            return len(self.got[topic])
-
-    def close(self) -> None:
-        self.stop = True
-        self.thread.join(timeout=5)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture(scope="module")
@@ -123,10 +84,9 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         expected = N_SAME + N_DOUBLE - 15  # from the 16th machine block on, the machine's window is full
         dds_helpers.wait_until(lambda: peer.count("/roadheader/residual") >= expected, 60, "every residual")
         dds_helpers.wait_until(
-            lambda: any(s.level == bytes([ERROR]) for m in peer.got["/diagnostics"] for s in m.status), 30, "ERROR"
+            lambda: any(s.level == bytes([ERROR]) for m in peer.got("/diagnostics") for s in m.status), 30, "ERROR"
         )
-        with peer.lock:
-            got = {k: list(v) for k, v in peer.got.items()}
+        got = peer.snapshot()
     finally:
         output = dds_helpers.stop_process_group(proc)
         peer.close()
