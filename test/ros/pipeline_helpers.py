@@ -7,21 +7,15 @@ from __future__ import annotations
 
 import os
 import sys
-import threading
 import time
-from collections import defaultdict
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import dds_helpers
-import rclpy
+from dds_peer import DdsPeer
 from geometry_msgs.msg import WrenchStamped
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from roadheader_twin_msgs.msg import AccelerationBlock, CuttingLoad, OperatingPoint, RotorState
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
@@ -64,51 +58,22 @@ def node_args(node: str, params: dict[str, Any], extra: Sequence[str] = ()) -> l
     return [*args, *extra]
 
 
-class Collector:
-    """Subscribes to topics in its own rclpy context and keeps (arrival monotonic s, message) per topic."""
+class Collector(DdsPeer):
+    """A DdsPeer in the twin's namespace on the pipeline's topics (each with the profile its publisher uses);
+    its handshake confirms its subscriptions, so it counts as an extra subscriber of the stages."""
 
     def __init__(self, domain_id: int, wanted: Sequence[str], fast: bool) -> None:
-        self.messages: dict[str, list[tuple[float, Any]]] = defaultdict(list)
-        self._lock = threading.Lock()
-        with dds_helpers.environ_set(dds_helpers.dds_overrides(domain_id)):
-            self.context = Context()
-            rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-            self.node = Node(f"test_collector_{os.getpid()}", context=self.context, namespace=topics.NAMESPACE)
-        self.handshake = Handshake(self.node)  # confirms its subscriptions: it counts as an extra subscriber
+        super().__init__(domain_id, f"test_collector_{os.getpid()}", namespace=topics.NAMESPACE, start=False)
+        self.handshake = Handshake(self.node)
         for topic in wanted:
             msg_type, kind = TOPIC_TYPES[topic]
-            profile = qos.profile(kind, fast)
-            self.handshake.watch(self.node.create_subscription(msg_type, topic, self._callback(topic), profile))
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._stop = False
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
+            self.handshake.watch(self.subscribe(topic, msg_type, qos.profile(kind, fast)))
+        self.start()
 
-    def _callback(self, topic: str) -> Any:
-        def store(msg: Any) -> None:
-            with self._lock:
-                self.messages[topic].append((time.monotonic(), msg))
-
-        return store
-
-    def _spin(self) -> None:
-        while not self._stop:
-            self.executor.spin_once(timeout_sec=0.05)
-            self.handshake.poll()
-
-    def count(self, topic: str) -> int:
-        """Messages received on `topic` so far."""
-        with self._lock:
-            return len(self.messages[topic])
-
-    def close(self) -> None:
-        """Stop spinning and shut the context down."""
-        self._stop = True
-        self._thread.join(timeout=5)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+    def spin_once(self) -> None:
+        """Spin, then answer the stages' handshake."""
+        super().spin_once()
+        self.handshake.poll()
 
 
 @contextmanager
@@ -119,6 +84,13 @@ def collector(domain_id: int, wanted: Sequence[str], fast: bool) -> Iterator[Col
         yield c
     finally:
         c.close()
+
+
+def published_counts(summaries: Mapping[str, Mapping[str, Any]], topics_heard: Iterable[str]) -> dict[str, int]:
+    """topic -> messages the nodes' summary files say they published, for the topics a collector hears."""
+    heard = set(topics_heard)
+    return {topic: int(n) for summary in summaries.values() for topic, n in summary.get("published", {}).items()
+            if topic in heard}
 
 
 def run_pipeline(

@@ -8,21 +8,15 @@ from __future__ import annotations
 
 import json
 import os
-import threading
 import time
-from collections import defaultdict
 from typing import Any
 
 import dds_helpers
 import numpy as np
 import pipeline_helpers
 import pytest
-import rclpy
+from dds_peer import DdsPeer
 from geometry_msgs.msg import WrenchStamped
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from roadheader_twin_msgs.msg import AccelerationBlock, BearingLife, BearingLoadEstimate, LoadEstimate
 
 from roadheader_twin.core.blocks import SensorBlock
@@ -36,6 +30,8 @@ from roadheader_twin.ros.convert import to_msg
 pytestmark = pytest.mark.dds
 
 OVERRIDES = ["shell.enabled=true"]
+ESTIMATED = "/roadheader/estimated_load"
+SETTLE_S = 60.0  # s for the estimator's last estimates to arrive after the twin ended
 OUT_TOPICS = {
     "/roadheader/estimated_load": LoadEstimate,
     "/roadheader/estimated_load/wrench": WrenchStamped,
@@ -44,47 +40,15 @@ OUT_TOPICS = {
 }
 
 
-class Peer:
+class Peer(DdsPeer):
     """Publishes the blocks, collects the outputs."""
 
     def __init__(self, domain: int) -> None:
-        with dds_helpers.environ_set(dds_helpers.dds_overrides(domain)):
-            self.context = Context()
-            rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-            self.node = Node(f"test_estimator_peer_{os.getpid()}", context=self.context)
-        reliable = qos.keep_all_reliable()
-        self.pub = self.node.create_publisher(AccelerationBlock, "/roadheader/acceleration", reliable)
-        self.got: dict[str, list[Any]] = defaultdict(list)
-        self.lock = threading.Lock()
-        for topic, kind in OUT_TOPICS.items():
-            self.node.create_subscription(kind, topic, self._keep(topic), reliable)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.stop = False
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _keep(self, topic: str) -> Any:
-        def keep(msg: Any) -> None:
-            with self.lock:
-                self.got[topic].append(msg)
-
-        return keep
-
-    def _spin(self) -> None:
-        while not self.stop:
-            self.executor.spin_once(timeout_sec=0.05)
+        super().__init__(domain, f"test_estimator_peer_{os.getpid()}", OUT_TOPICS)
+        self.pub = self.node.create_publisher(AccelerationBlock, "/roadheader/acceleration", qos.keep_all_reliable())
 
     def samples(self) -> int:
-        with self.lock:
-            return sum(m.samples for m in self.got["/roadheader/estimated_load"])
-
-    def close(self) -> None:
-        self.stop = True
-        self.thread.join(timeout=5)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        return sum(m.samples for m in self.got("/roadheader/estimated_load"))
 
 
 @pytest.fixture(scope="module")
@@ -112,8 +76,7 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         total = sum(len(b) for b in blocks)
         dds_helpers.wait_until(lambda: peer.samples() >= total, 180, "every estimate")
         time.sleep(0.5)
-        with peer.lock:
-            got = {k: list(v) for k, v in peer.got.items()}
+        got = peer.snapshot()
     finally:
         output = dds_helpers.stop_process_group(proc)
         peer.close()
@@ -155,6 +118,7 @@ def paced(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         pipeline_helpers.node_env(domain))
     try:
         with pipeline_helpers.collector(domain, list(pipeline_helpers.TOPIC_TYPES), fast=False) as c:
+            c.subscribe(ESTIMATED, LoadEstimate)
             # the estimator builds its model first, then subscribes: wait for it before the twin starts
             dds_helpers.wait_until(lambda: c.node.count_subscribers("/roadheader/acceleration") >= 2, 180,
                                    "the load_estimator's subscription")
@@ -162,19 +126,26 @@ def paced(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
             params = {"mode": "paced", "duration": 4.0, "seed": 5, "extra_subscribers": 1, "wait_timeout": 60.0,
                       "overrides": overrides}
             results = pipeline_helpers.run_pipeline(domain, params, out, timeout=180)
-            time.sleep(2.0)  # the estimator's last blocks
-            with c._lock:
-                blocks = [m for _, m in c.messages["/roadheader/acceleration"]]
+            # what the twin published, from its accelerometer's summary: the collector's best-effort reader (the
+            # paced QoS) may drop blocks on a busy machine, and did (36 of 73), so it cannot count them
+            sent = json.loads((out / "virtual_accelerometer.json").read_text())
+            # the estimator's last blocks: until its estimates cover every sample sent (or SETTLE_S: the asserts
+            # below then say what is missing)
+            deadline = time.monotonic() + SETTLE_S
+            while sum(m.samples for m in c.got(ESTIMATED)) < sent["samples_per_channel"]:
+                if time.monotonic() > deadline:
+                    break
+                time.sleep(0.05)
     finally:
         output = dds_helpers.stop_process_group(estimator)
-    markers = sum(1 for m in blocks if m.samples_per_channel == 0)
-    return {"results": results, "published": len(blocks), "markers": markers,
-            "samples_sent": sum(m.samples_per_channel for m in blocks),
+    completed = sent["exit_code"] == 0  # then its last message was the end-of-run marker (an empty block)
+    return {"results": results, "published": sent["published"].get("/roadheader/acceleration", 0),
+            "markers": int(completed), "samples_sent": sent["samples_per_channel"],
             "summary": json.loads((out / "est.json").read_text()), "output": output}
 
 
 def test_keeps_pace_with_a_paced_twin(paced: dict[str, Any]) -> None:
-    """Every AccelerationBlock the paced twin published (the collector's count, end-of-run markers aside) is
+    """Every AccelerationBlock the paced twin published (its accelerometer's count, end-of-run marker aside) is
     estimated - none lost, no restart - each in well under a block period (62.5 ms) of CPU time. Whether the
     paced twin itself completes on a loaded machine is test_pipeline_dds's concern, not this one's."""
     summary = paced["summary"]

@@ -40,6 +40,7 @@ pytestmark = pytest.mark.dds
 
 DURATION = 1.5  # s analysed (+ 0.5 s warm-up)
 SEED = 3
+SETTLE_S = 60.0  # s for the collector to take what the nodes published (acknowledged is not yet taken)
 SCENARIO = "- {t: 0.4, ramp_s: 0.5, speed_rpm: 40, rock_f: 8}\n- {t: 1.13, swing_m_per_min: 1.2}\n"
 VARIANTS: dict[str, tuple[tuple[str, ...], str | None]] = {
     "default": ((), None),
@@ -87,9 +88,9 @@ def fast_run(
         params["scenario"] = str(scenario_file)
     with pipeline_helpers.collector(domain, list(pipeline_helpers.TOPIC_TYPES), fast=True) as c:
         results = pipeline_helpers.run_pipeline(domain, params, out)
-        dds_helpers.wait_until(lambda: True, 0.1, "settle")
-        messages = {topic: [m for _, m in items] for topic, items in c.messages.items()}
-    summaries = {n: json.loads(Path(out, f"{n}.json").read_text()) for n in pipeline_helpers.NODES}
+        summaries = {n: json.loads(Path(out, f"{n}.json").read_text()) for n in pipeline_helpers.NODES}
+        c.settle(pipeline_helpers.published_counts(summaries, c.received), SETTLE_S)
+        messages = c.snapshot()
     return {"results": results, "messages": messages, "summaries": summaries}
 
 
