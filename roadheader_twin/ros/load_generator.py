@@ -88,10 +88,11 @@ class LoadGeneratorNode(TwinNode):
             )
             self.handshake.watch(answers)  # the rotor waits for this reader too
         self.add_output(topics.OPERATING_POINT_APPLIED)  # latched: a late reader still gets every event
-        self.create_subscription(
+        requests = self.create_subscription(
             OperatingPoint, topics.relative(topics.OPERATING_POINT), self._on_request,
             qos.topic_profile(topics.OPERATING_POINT, self.fast),
         )
+        self.handshake.watch(requests)  # the machine_follower holds its requests until this confirms it
         text = "YAML mapping of a live operating-point request, e.g. {speed_rpm: 27, rock_f: 10, ramp_s: 1}"
         self.declare_parameter("operating_point", "", ParameterDescriptor(description=text))
         self.add_on_set_parameters_callback(self._on_parameter)

@@ -1,9 +1,16 @@
 """A live operating-point change over DDS (docs/sync.md): requests through the load generator's
 `operating_point` parameter and topic are applied at a block boundary, or refused with their reason; the
-events are recorded, and the bag's scenario (`bag scenario`) rerun offline reproduces the run bit for bit."""
+events are recorded, and the bag's scenario (`bag scenario`) rerun offline reproduces the run bit for bit.
+
+Nothing here may depend on an idle machine: the first service request is repeated until answered (one sent
+before the service matched the client is lost), the topic requests wait for the load generator's handshake
+confirmation of this test's writer (a writer sees a reader before the reader matches it: a volatile sample
+sent in between is lost), and the run is 6 s, so requests made at 1-1.6 s of sim time as heard on a lagging
+/clock still fall well inside it."""
 
 from __future__ import annotations
 
+import json
 import math
 import subprocess
 import sys
@@ -21,6 +28,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.signals import SignalHandlerOptions
 from roadheader_twin_msgs.msg import OperatingPoint
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 from twin_cli import run_twin
 
 from roadheader_twin import topics
@@ -30,11 +38,15 @@ from roadheader_twin.core.model.schedule import OperatingRequest
 from roadheader_twin.core.simulate import run
 from roadheader_twin.io.bag.reader import read_bag, read_state_blocks
 from roadheader_twin.io.wire.operating import request_fields
+from roadheader_twin.ros import handshake
 from roadheader_twin.ros.convert import to_msg
 
 pytestmark = pytest.mark.dds
 
 UP = [sys.executable, "-m", "roadheader_twin.cli", "up"]
+RUN_S = 6.0  # sim s of the live run
+CLIENT = "test_operating_point_client"
+LOAD_GENERATOR = f"{topics.NAMESPACE}/load_generator"
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -56,21 +68,45 @@ def sim_time_waiter(node: Node, executor: SingleThreadedExecutor) -> object:
     return wait
 
 
-def set_point(executor: SingleThreadedExecutor, client: AsyncParameterClient, text: str) -> tuple[bool, str]:
-    future = client.set_parameters([Parameter("operating_point", Parameter.Type.STRING, text)])
-    executor.spin_until_future_complete(future, timeout_sec=20.0)
-    result = future.result()
+def set_point(executor: SingleThreadedExecutor, client: AsyncParameterClient, text: str,
+              repeat: bool = False) -> tuple[bool, str]:
+    """The load generator's answer to `operating_point := text`; `repeat`: ask again every 5 s until answered
+    (only for a request that is refused, so a duplicate cannot change the run)."""
+    deadline = time.monotonic() + 60.0
+    while True:
+        future = client.set_parameters([Parameter("operating_point", Parameter.Type.STRING, text)])
+        executor.spin_until_future_complete(future, timeout_sec=5.0 if repeat else 20.0)
+        result = future.result() if future.done() else None
+        if result is not None or not repeat or time.monotonic() > deadline:
+            break
+        future.cancel()
     assert result is not None, "no answer from the load generator's parameter service"
     return result.results[0].successful, result.results[0].reason
 
 
-# failed 1 of 3 runs after the merges (cause not yet found; closing note): rerun up to twice, three failures fail
-@pytest.mark.flaky(reruns=2, reruns_delay=2)
+def wait_for_confirmation(node: Node, executor: SingleThreadedExecutor, timeout: float = 60.0) -> None:
+    """Spin until the load generator has confirmed (ros/handshake.py) that it matches our OperatingPoint writer."""
+    confirmed: list[frozenset[str]] = []
+
+    def on_confirmation(msg: String) -> None:
+        data = json.loads(msg.data)
+        if data["reader"] == LOAD_GENERATOR and data["topic"] == topics.OPERATING_POINT:
+            confirmed.append(frozenset(data["writers"]))
+
+    node.create_subscription(String, f"{topics.NAMESPACE}/{topics.HANDSHAKE}", on_confirmation, handshake.QOS)
+    infos = dds_helpers.publishers_info(node, topics.OPERATING_POINT, CLIENT)
+    own = next(handshake.gid_text(i.endpoint_gid) for i in infos if i.node_name == CLIENT)
+    deadline = time.monotonic() + timeout
+    while not any(own in writers for writers in confirmed):
+        assert time.monotonic() < deadline, "the load generator did not confirm the test's OperatingPoint writer"
+        executor.spin_once(timeout_sec=0.05)
+
+
 def test_live_changes_are_recorded_and_rerun_offline_bit_for_bit(tmp_path: Path) -> None:
     domain = dds_helpers.private_domain_id()
     record = tmp_path / "rec"
     proc = subprocess.Popen(
-        [*UP, "--log-dir", str(tmp_path), "--duration", "3", "--seed", "3", "--record", str(record)],
+        [*UP, "--log-dir", str(tmp_path), "--duration", f"{RUN_S:g}", "--seed", "3", "--record", str(record)],
         env=dds_helpers.dds_env(domain), cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
         text=True, start_new_session=True,
     )
@@ -78,7 +114,7 @@ def test_live_changes_are_recorded_and_rerun_offline_bit_for_bit(tmp_path: Path)
         with dds_helpers.environ_set(dds_helpers.dds_overrides(domain)):
             context = Context()
             rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-            node = Node("test_operating_point_client", context=context)
+            node = Node(CLIENT, context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         try:
@@ -86,13 +122,14 @@ def test_live_changes_are_recorded_and_rerun_offline_bit_for_bit(tmp_path: Path)
             assert client.wait_for_services(timeout_sec=60.0), "load_generator's parameter services"
             publisher = node.create_publisher(OperatingPoint, topics.OPERATING_POINT, dds_helpers.reliable_qos())
             wait = sim_time_waiter(node, executor)
-            ok, reason = set_point(executor, client, "{speed_rpm: fast}")
+            ok, reason = set_point(executor, client, "{speed_rpm: fast}", repeat=True)
             assert not ok and "speed_rpm = 'fast': expected a number" in reason
             wait(1.0)  # type: ignore[operator]
             ok, reason = set_point(executor, client, "{speed_rpm: 40, rock_f: 8, ramp_s: 0.3}")
             assert ok, reason
             wait(1.6)  # type: ignore[operator]
             dds_helpers.wait_for_subscribers(publisher)
+            wait_for_confirmation(node, executor)
             publisher.publish(to_msg(OperatingPoint, request_fields(OperatingRequest(speed_rpm=-5.0, request_id=7))))
             publisher.publish(to_msg(OperatingPoint, request_fields(OperatingRequest(swing_m_per_min=1.2,
                                                                                      request_id=8))))
@@ -119,7 +156,7 @@ def test_live_changes_are_recorded_and_rerun_offline_bit_for_bit(tmp_path: Path)
     assert done.returncode == 0, done.stderr
     scenario = read_scenario(scenario_file)
     assert len(scenario) == 2 and scenario[0].ramp_s == pytest.approx(0.3)
-    offline = run(config, 3, 3.0, scenario=scenario)
+    offline = run(config, 3, RUN_S, scenario=scenario)
     states = read_state_blocks(record / "bag")
     assert states.q.tobytes() == offline.state().q.tobytes()
     assert states.qdd.tobytes() == offline.state().qdd.tobytes()
