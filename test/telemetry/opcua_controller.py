@@ -27,6 +27,9 @@ VARIABLES = {
 NAMESPACE_URI = "urn:xtr260:controller"
 
 
+START_TIMEOUT_S = 600.0  # s for the server to come up (a bound for a hung start, not a speed check)
+
+
 def free_port() -> int:
     """A TCP port on 127.0.0.1 that nothing listens on right now."""
     with socket.socket() as s:
@@ -77,8 +80,9 @@ class Controller:
         self.server = server
 
     def start(self) -> Controller:
-        """Start (or restart on the same port) the server."""
-        self._run(self._start())
+        """Start (or restart on the same port) the server: building the address space took > 60 s at a load
+        average of 25 on 2 cores (10-20 s at 10), hence START_TIMEOUT_S."""
+        self._run(self._start(), START_TIMEOUT_S)
         return self
 
     def set(self, name: str, value: Any) -> None:

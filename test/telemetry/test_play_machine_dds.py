@@ -103,11 +103,23 @@ def test_a_monitor_instance_on_the_machine_gives_the_recordings_own_numbers(reco
     assert last.rms == pytest.approx(3.0 / np.sqrt(2), rel=0.01)  # a 3 m/s^2 sine
 
 
-def test_paced_playback_takes_at_least_the_recordings_duration(recording: Path, listener: Listener) -> None:
+@pytest.fixture
+def best_effort_listener() -> Iterator[Listener]:
+    """A listener a paced player matches: paced, /machine/acceleration is a best-effort stream (docs/ros.md), which
+    a reliable reader does not match (the player then waited its whole --wait-for-subscribers, 60 s)."""
+    made = Listener(dds_helpers.private_domain_id(), {topics.MACHINE_ACCELERATION: AccelerationBlock},
+                    best_effort=(topics.MACHINE_ACCELERATION,))
+    yield made
+    made.close()
+
+
+def test_paced_playback_takes_at_least_the_recordings_duration(recording: Path,
+                                                               best_effort_listener: Listener) -> None:
     done = play(str(recording))
     assert done.returncode == 0, done.stderr
     wall_s = float(done.stdout.split(" in ")[1].split(" s")[0])
     assert wall_s >= 0.95 * (N - 128) / FS  # the last block is due 23 x 128 / fs s after the first
+    best_effort_listener.wait(topics.MACHINE_ACCELERATION, lambda m: True, 30)  # it played to a matched reader
 
 
 def test_a_daq_bag_is_remapped_into_the_machine_namespace(tmp_path: Path, recording: Path,
