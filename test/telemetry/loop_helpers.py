@@ -9,6 +9,7 @@ late); `applied_for(listener, request_id)` waits for the event of one request.
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -19,20 +20,41 @@ from geometry_msgs.msg import WrenchStamped
 from opcua_controller import node_id
 from roadheader_twin_msgs.msg import OperatingPoint
 from ros_listener import Listener, dds_helpers
+from std_msgs.msg import String
 
 from roadheader_twin import topics
+from roadheader_twin.ros import handshake, qos
 
 CLI = [sys.executable, "-m", "roadheader_twin.cli"]
+HANDSHAKE = f"{topics.NAMESPACE}/{topics.HANDSHAKE}"  # the twin's handshake topic, resolved
 BLOCK_SAMPLES = 400  # load samples per CuttingLoad block (0.1 s at dt_L = 0.25 ms, A-N2)
 DT_L = 0.25e-3  # s, load time step (A-N2)
 BRIDGE_NODES = [f"head_speed_rpm={node_id('HeadSpeed')}", f"motor_power_kw={node_id('MotorPower')}:W"]
 
 
 def loop_listener(domain: int) -> Listener:
-    """A listener on the loop's topics: requests, applied events, the load mirror, diagnostics."""
+    """A listener on the loop's topics: requests, applied events (transient local: the load generator's
+    history, so none is missed however late this matches), the load mirror, diagnostics, the handshake."""
     return Listener(domain, {topics.OPERATING_POINT: OperatingPoint, topics.OPERATING_POINT_APPLIED: OperatingPoint,
-                             topics.CUTTING_LOAD_WRENCH: WrenchStamped, topics.DIAGNOSTICS: DiagnosticArray},
-                    name="loop_listener", best_effort=(topics.CUTTING_LOAD_WRENCH,))
+                             topics.CUTTING_LOAD_WRENCH: WrenchStamped, topics.DIAGNOSTICS: DiagnosticArray,
+                             HANDSHAKE: String},
+                    name="loop_listener", best_effort=(topics.CUTTING_LOAD_WRENCH,),
+                    profiles={topics.OPERATING_POINT_APPLIED: qos.latched_events(), HANDSHAKE: handshake.QOS})
+
+
+def wait_until_requests_are_heard(listener: Listener, timeout: float) -> None:
+    """Until the load generator has confirmed (ros/handshake.py) that its reader matches every writer on
+    operating_point - the follower's - and this listener's reader matches one too: from then on no request
+    of the follower is lost to either."""
+    reader = f"{topics.NAMESPACE}/load_generator"
+
+    def confirms(msg: String) -> bool:
+        data = json.loads(msg.data)
+        return data["reader"] == reader and data["topic"] == topics.OPERATING_POINT and len(data["writers"]) >= 1
+
+    listener.wait(HANDSHAKE, confirms, timeout)
+    dds_helpers.wait_until(lambda: listener.publishers(topics.OPERATING_POINT) >= 1, timeout,
+                           "the listener matching the follower's request writer")
 
 
 def load_index(msg: WrenchStamped) -> int:
