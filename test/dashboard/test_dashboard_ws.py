@@ -106,21 +106,26 @@ def test_parameters_and_reset_service(seen: dict[str, Any]) -> None:
 
 
 def test_stalled_client_costs_the_others_nothing(seen: dict[str, Any]) -> None:
-    """While another client reads nothing, this one gets every acceleration block of each loop in order, and
-    the status channel counts the stalled client's overflow."""
+    """While another client reads nothing, this one gets every acceleration block of each loop in order that the
+    dashboard got, and the status channel counts the stalled client's overflow. The dashboard's own subscription
+    is best effort (it never holds the twin back): on a busy machine it loses blocks before anything is
+    forwarded (8 gaps at a load average of 24), which its status counts as lost_samples; what this client misses
+    must be no more than that."""
     got: Received = seen["got"]
     store = twin_typestore()
+    status_received, _, status_payload = got.messages["/roadheader/dashboard/status"][-1]
     index = [store.deserialize_cdr(p, "roadheader_twin_msgs/msg/AccelerationBlock")
-             for _, _, p in got.messages["/roadheader/acceleration"]]
-    runs, expected_next, gaps = 0, None, 0
+             for received, _, p in got.messages["/roadheader/acceleration"] if received <= status_received]
+    expected_next, missed = None, 0
     for m in index:
         first, n = int(m.first_sample_index), int(m.samples_per_channel)
-        if expected_next is not None and first not in (expected_next, 0):
-            gaps += 1
+        if expected_next is not None and first != 0:  # 0: the looping player started the bag again
+            assert first >= expected_next, (first, expected_next)  # in order
+            missed += first - expected_next
         expected_next = first + n
-        runs += first == 0
-    assert gaps == 0 and len(index) > 50
-    status = json.loads(got.messages["/roadheader/dashboard/status"][-1][2])
+    assert len(index) > 50
+    status = json.loads(status_payload)  # the last status: it counts every loss before the blocks above
+    assert missed <= status["lost_samples"], (missed, status)  # lost before the dashboard, none for this client
     assert status["client_overflows"].get(seen["stalled"], 0) >= 1, status
     assert status["forwarded"]["/roadheader/acceleration"] >= len(index)
 
