@@ -36,6 +36,11 @@ def overflowed(got: Received, stalled: FoxgloveClient) -> bool:
     return bool(status) and address in json.loads(status[-1][2])["client_overflows"]
 
 
+# s a wait may last before it gives up; each returns as soon as its condition holds (at a load average of 25 the
+# good client had no acceleration block after 40 s, and the bag played at 0.46x)
+PATIENCE_S = 180.0
+
+
 async def session(url: str) -> dict[str, Any]:
     good, stalled = FoxgloveClient(url), FoxgloveClient(url)
     await good.connect()
@@ -43,10 +48,12 @@ async def session(url: str) -> dict[str, Any]:
     await stalled.run(3.0, until=lambda g: any(c["topic"] == "/roadheader/acceleration" for c in g.channels.values()))
     await stalled.run(0.5)  # subscribed to everything; from now on it reads nothing
     await good.wait_parameters(20.0)
-    await good.run(40.0, until=every_channel_has_data)
+    await good.run(PATIENCE_S, until=every_channel_has_data)
     await good.call_service("/roadheader/monitor/reset_alarms", b"\x00\x01\x00\x00\x00")
     await good.run(8.0, until=lambda g: bool(g.service_responses))
-    await good.run(15.0, until=lambda g: overflowed(g, stalled))  # read on while the stalled client overflows
+    # read on while the stalled client overflows: at a load of 24 the bag played at 0.46x real time and 15 s
+    # were not enough to fill its queue (a bound, it returns once the status names the stalled client)
+    await good.run(PATIENCE_S, until=lambda g: overflowed(g, stalled))
     stalled_address = "{}:{}".format(*stalled.ws.local_address[:2])
     await good.close()
     await stalled.close()

@@ -36,8 +36,10 @@ from roadheader_twin.monitor.core import ConditionMonitor
 pytestmark = [pytest.mark.dds, pytest.mark.skipif(chromium_path() is None, reason="no chromium (tools/setup_env.sh)")]
 
 CHANNEL, ONSET, SEED = "head.ay", 5.0, 1
+FS = 2048.0  # Hz, the virtual accelerometer (ConditionIndicators.samples / FS = the window in s)
 FAULT = ["faults.lost_picks.picks=[9, 10, 11, 12, 13, 14, 15, 16, 17, 18]", f"faults.lost_picks.onset={ONSET}"]
 WATCHED = ("/diagnostics", "/roadheader/condition")
+PAGE_PATIENCE_S = 120.0  # s for the page to show the fault once /diagnostics did (30 s was too short at load 25)
 OK, WARN, ERROR = 0, 1, 2
 PAGE = (
     "JSON.stringify({alarms: [...document.querySelectorAll('#alarms li')].map((li) => li.textContent), "
@@ -106,8 +108,8 @@ async def watch(ws_url: str, page_url: str, profile: Path, shot: Path) -> tuple[
         await browser.start()
         await browser.open(page_url)
         await reading
-        reading = asyncio.create_task(client.run(40.0))  # keep reading while the page catches up
-        deadline, state = time.monotonic() + 30.0, {}
+        reading = asyncio.create_task(client.run(PAGE_PATIENCE_S + 10.0))  # read on while the page catches up
+        deadline, state = time.monotonic() + PAGE_PATIENCE_S, {}
         while time.monotonic() < deadline:
             text = await browser.evaluate(PAGE)
             state = json.loads(text) if text else {}
@@ -164,16 +166,20 @@ def test_a_fault_switched_on_mid_run_moves_its_diagnostics_level_and_the_page_sh
     assert all(lv == OK for _, _, lv in before), before
     levels = [(t, lv) for t, ch, lv in diagnostics if ch == CHANNEL]
     first = next(t for t, lv in levels if lv > OK)
-    # one window (1 s) of fault for the RMS to pass the alert, the minimum duration (0.5 s), a block (0.0625 s);
-    # 1 s more for a block the best-effort monitor may lose (its windows restart)
-    assert ONSET < first <= ONSET + 1.0 + 0.5 + 0.0625 + 1.0, levels
-    assert {lv for t, lv in levels if t >= first} == {WARN}, levels  # below the trip: 33.6-42.7 < 2.5 x 22.7 mm/s
-
-    # the condition indicators say the same with the velocity they carry
     # full windows only: a block the best-effort monitor lost restarts them (shorter windows scatter more)
     conditions = conditions_of(client.got)
     full = max(c[4] for c in conditions)
     conditions = [c for c in conditions if c[4] == full]
+    # the level moves once a full window (1 s) lies in the fault, the minimum duration (0.5 s) and a block
+    # (0.0625 s) later, + one diagnostics period (1 s wall, <= 1 s of sim time paced) if the client lost the change's
+    # message. The window is the monitor's own first full one after the onset, not ONSET + 1 s: each block the
+    # best-effort monitor loses restarts its windows, and how many it loses depends on the load (2.7 s at load 24)
+    window_in_fault = min((t for t, ch, _, _, n in conditions if ch == CHANNEL and t - n / FS >= ONSET), default=None)
+    assert window_in_fault is not None, "no full window of the fault reached the client"
+    assert ONSET < first <= window_in_fault + 0.5 + 0.0625 + 1.0, (levels, window_in_fault)
+    assert {lv for t, lv in levels if t >= first} == {WARN}, levels  # below the trip: 33.6-42.7 < 2.5 x 22.7 mm/s
+
+    # the condition indicators say the same with the velocity they carry
     settled = [c for c in conditions if 1.5 <= c[0] < ONSET and not c[1].endswith("alpha")]  # mm/s channels
     # every translational channel has full windows before the onset, all OK; how many depends on the load (16 per
     # channel and s when the monitor loses nothing; 69 of 96 at a load average of 24), so it is not counted
