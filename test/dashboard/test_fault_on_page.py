@@ -18,6 +18,7 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import suppress
 from pathlib import Path
 from typing import Any
 
@@ -35,8 +36,10 @@ from roadheader_twin.monitor.core import ConditionMonitor
 pytestmark = [pytest.mark.dds, pytest.mark.skipif(chromium_path() is None, reason="no chromium (tools/setup_env.sh)")]
 
 CHANNEL, ONSET, SEED = "head.ay", 5.0, 1
+FS = 2048.0  # Hz, the virtual accelerometer (ConditionIndicators.samples / FS = the window in s)
 FAULT = ["faults.lost_picks.picks=[9, 10, 11, 12, 13, 14, 15, 16, 17, 18]", f"faults.lost_picks.onset={ONSET}"]
 WATCHED = ("/diagnostics", "/roadheader/condition")
+PAGE_PATIENCE_S = 120.0  # s for the page to show the fault once /diagnostics did (30 s was too short at load 25)
 OK, WARN, ERROR = 0, 1, 2
 PAGE = (
     "JSON.stringify({alarms: [...document.querySelectorAll('#alarms li')].map((li) => li.textContent), "
@@ -98,29 +101,36 @@ async def watch(ws_url: str, page_url: str, profile: Path, shot: Path) -> tuple[
     """Read /diagnostics through the dashboard until the fault shows there, then until the page shows it."""
     client, browser = FoxgloveClient(ws_url, topics=WATCHED), Browser(profile)  # never behind the data
     await client.connect()
+    # the client reads from the start, in the background: one that stops reading while Chromium starts (10-30 s
+    # on a loaded machine) or while the page is evaluated falls behind the server's queues and was cut
+    reading = asyncio.create_task(client.run(180.0, until=fault_shown))
     try:
         await browser.start()
         await browser.open(page_url)
-        await client.run(180.0, until=fault_shown)
-        deadline, state = time.monotonic() + 30.0, {}
+        await reading
+        reading = asyncio.create_task(client.run(PAGE_PATIENCE_S + 10.0))  # read on while the page catches up
+        deadline, state = time.monotonic() + PAGE_PATIENCE_S, {}
         while time.monotonic() < deadline:
             text = await browser.evaluate(PAGE)
             state = json.loads(text) if text else {}
             if state and page_shows(state):
                 break
-            await client.run(0.5)  # keep reading while the page catches up
+            await asyncio.sleep(0.5)
         await asyncio.sleep(0.5)  # one more redraw (250 ms) before the picture
         await browser.screenshot(shot)
         return client, state
     finally:
+        reading.cancel()
+        with suppress(asyncio.CancelledError):
+            await reading
         await browser.close()
         await client.close()
 
 
-# Known flake after the round-3 merges: in a session with the other dashboard modules the test's own Foxglove
-# client is sometimes cut (ConnectionClosedOK) although the fault shows (the monitor's WARN is in its log); alone
-# it passes. Rerun up to twice until the cause is found (see the stop's closing note); three failures still fail.
-@pytest.mark.flaky(reruns=2, reruns_delay=2)
+# Was a flake after the round-3 merges (the Foxglove client cut, ConnectionClosedOK, in a session with the other
+# dashboard modules; reruns=2). Two causes removed: its domain was `1 + own % 101`, another pytest process's own
+# when their pids were consecutive (now a claimed domain of its own), and its client did not read while Chromium
+# started (now a background reader from the connection on).
 def test_a_fault_switched_on_mid_run_moves_its_diagnostics_level_and_the_page_shows_it(tmp_path: Path) -> None:
     dds_helpers.ensure_interfaces_built()
     healthy = healthy_velocity_peak()  # measured 22.7 mm/s (head.ay)
@@ -131,9 +141,8 @@ def test_a_fault_switched_on_mid_run_moves_its_diagnostics_level_and_the_page_sh
             "--monitor-param", f"alert_mm_s={alert:.3f}", "--monitor-param", f"trip_mm_s={trip:.3f}"]
     for override in FAULT:
         args += ["--set", override]
-    # the next domain: the package's live_dashboard fixture (the sample bag, default thresholds) holds this
-    # process's own one while the package's tests run
-    domain = 1 + dds_helpers.private_domain_id() % 101
+    # a domain of its own: the package's live_dashboard fixture (the sample bag, default thresholds) has another
+    domain = dds_helpers.private_domain_id("fault_on_page")
     proc = subprocess.Popen(args, env=dds_helpers.dds_env(domain), cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     shot = tmp_path / "fault_page.png"
@@ -157,18 +166,24 @@ def test_a_fault_switched_on_mid_run_moves_its_diagnostics_level_and_the_page_sh
     assert all(lv == OK for _, _, lv in before), before
     levels = [(t, lv) for t, ch, lv in diagnostics if ch == CHANNEL]
     first = next(t for t, lv in levels if lv > OK)
-    # one window (1 s) of fault for the RMS to pass the alert, the minimum duration (0.5 s), a block (0.0625 s);
-    # 1 s more for a block the best-effort monitor may lose (its windows restart)
-    assert ONSET < first <= ONSET + 1.0 + 0.5 + 0.0625 + 1.0, levels
-    assert {lv for t, lv in levels if t >= first} == {WARN}, levels  # below the trip: 33.6-42.7 < 2.5 x 22.7 mm/s
-
-    # the condition indicators say the same with the velocity they carry
     # full windows only: a block the best-effort monitor lost restarts them (shorter windows scatter more)
     conditions = conditions_of(client.got)
     full = max(c[4] for c in conditions)
     conditions = [c for c in conditions if c[4] == full]
+    # the level moves once a full window (1 s) lies in the fault, the minimum duration (0.5 s) and a block
+    # (0.0625 s) later, + one diagnostics period (1 s wall, <= 1 s of sim time paced) if the client lost the change's
+    # message. The window is the monitor's own first full one after the onset, not ONSET + 1 s: each block the
+    # best-effort monitor loses restarts its windows, and how many it loses depends on the load (2.7 s at load 24)
+    window_in_fault = min((t for t, ch, _, _, n in conditions if ch == CHANNEL and t - n / FS >= ONSET), default=None)
+    assert window_in_fault is not None, "no full window of the fault reached the client"
+    assert ONSET < first <= window_in_fault + 0.5 + 0.0625 + 1.0, (levels, window_in_fault)
+    assert {lv for t, lv in levels if t >= first} == {WARN}, levels  # below the trip: 33.6-42.7 < 2.5 x 22.7 mm/s
+
+    # the condition indicators say the same with the velocity they carry
     settled = [c for c in conditions if 1.5 <= c[0] < ONSET and not c[1].endswith("alpha")]  # mm/s channels
-    assert len(settled) >= 6 * 16 and all(lv == OK for _, _, lv, _, _ in settled), settled
+    # every translational channel has full windows before the onset, all OK; how many depends on the load (16 per
+    # channel and s when the monitor loses nothing; 69 of 96 at a load average of 24), so it is not counted
+    assert len({c[1] for c in settled}) == 6 and all(lv == OK for _, _, lv, _, _ in settled), settled
     assert max(v for _, _, _, v, _ in settled) <= healthy * (1 + 1e-9)  # the live twin is the offline run
     after = np.array([v for t, ch, _, v, _ in conditions if ch == CHANNEL and t >= ONSET + 1.0])
     assert after.size >= 16 and after.min() > alert, after  # every full window of the fault above the alert
