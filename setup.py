@@ -66,7 +66,9 @@ def setup_kwargs() -> dict[str, object]:
         "name": PACKAGE,
         "version": "0.1.0",
         "packages": find_packages(include=[PACKAGE, f"{PACKAGE}.*"]),
-        "package_data": {PACKAGE: ["py.typed", "data/*.yaml", "data/*.json", "dashboard/web/*", "dashboard/web/vendor/uplot/*"]},
+        "package_data": {
+            PACKAGE: ["py.typed", "data/*.yaml", "data/*.json", "dashboard/web/*", "dashboard/web/vendor/uplot/*"],
+        },
         "data_files": data_files(),
         "install_requires": ["setuptools"],
         "zip_safe": False,
