@@ -21,6 +21,7 @@ import dds_helpers
 import pytest
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -133,6 +134,8 @@ def test_live_changes_are_recorded_and_rerun_offline_bit_for_bit(tmp_path: Path)
             publisher.publish(to_msg(OperatingPoint, request_fields(OperatingRequest(speed_rpm=-5.0, request_id=7))))
             publisher.publish(to_msg(OperatingPoint, request_fields(OperatingRequest(swing_m_per_min=1.2,
                                                                                      request_id=8))))
+            # reliable is not delivered once the writer is gone: keep it until the load generator acknowledged both
+            assert publisher.wait_for_all_acked(Duration(seconds=60)), "the requests were not acknowledged"
         finally:
             executor.shutdown()
             node.destroy_node()
