@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from roadheader_twin.cli import main
+from roadheader_twin.core.config import load_config
 
 LONG = "n" * 300
 
@@ -37,7 +38,7 @@ CASES: list[tuple[str, str, str]] = [
     ("simulate --set sensor_points.{long}.ax.xh=1 --out {tmp}/o", "the channel name has 303 characters, at most 64",
      ""),
     ("simulate " + " ".join(f"--set sensor_points.p{i}.ax.xh=1" for i in range(60)) + " --out {tmp}/o",
-     "sensor_points: 70 points, at most 64", ""),
+     f"sensor_points: {60 + len(load_config('fp6').sensor_points)} points, at most 64", ""),
     # compare, export-uff: places
     ("compare '' --out {tmp}/r", "argument src: must not be empty", ""),
     ("compare {loop} --out {tmp}/r", "SRC: a loop of symbolic links", ""),
