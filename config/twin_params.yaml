@@ -35,7 +35,7 @@
     deadband:            0.1                        # fraction of a threshold the value must fall below it to leave a level
     min_duration_s:      0.5                        # s of sim time a new level must hold before it is taken
     latching:            false                      # levels stay until reset_alarms
-    envelope:            true                       # envelope indicators per channel with the spectra: BPFO/BPFI±f_r/BSF/FTF levels, dB
+    envelope:            false                      # envelope indicators per channel with the spectra: BPFO/BPFI±f_r/BSF/FTF levels, dB
     envelope_band_hz:    [0.0, 0.0]                 # Hz, [lo, hi] demodulation band of the envelope; [0, 0] = the fast kurtogram's
     envelope_alert_db:   20.0                       # dB over the envelope median, envelope_db of WARN (a baseline's first)
     envelope_trip_db:    30.0                       # dB over the envelope median, envelope_db of ERROR (a baseline's first)

@@ -87,7 +87,9 @@ MONITOR_PARAMS: dict[str, tuple[Any, str]] = {
     "deadband": (0.1, "fraction of a threshold the value must fall below it to leave a level"),
     "min_duration_s": (0.5, "s of sim time a new level must hold before it is taken"),
     "latching": (False, "levels stay until reset_alarms"),
-    "envelope": (True, "envelope indicators per channel with the spectra: BPFO/BPFI±f_r/BSF/FTF levels, dB"),
+    # off by default live: the kurtogram and envelope spectra of 7 channels take ~0.1 s per spectrum update, in which
+    # a best-effort monitor at 3x replay lost blocks (each restarts its windows: no condition then)
+    "envelope": (False, "envelope indicators per channel with the spectra: BPFO/BPFI±f_r/BSF/FTF levels, dB"),
     "envelope_band_hz": ([0.0, 0.0], "Hz, [lo, hi] demodulation band of the envelope; [0, 0] = the fast kurtogram's"),
     "envelope_alert_db": (ENVELOPE_ALERT_DB, "dB over the envelope median, envelope_db of WARN (a baseline's first)"),
     "envelope_trip_db": (ENVELOPE_TRIP_DB, "dB over the envelope median, envelope_db of ERROR (a baseline's first)"),

@@ -55,6 +55,9 @@ async def load(url: str, profile: Path, shot: Path) -> dict[str, Any]:
         await browser.close()
 
 
+# rerun: the Foxglove server sometimes refuses a subscription to a channel it has just advertised (see
+# test_fault_on_page.py); the page then never gets that topic (the CI run's /roadheader/condition: 0)
+@pytest.mark.flaky(reruns=2)
 def test_page_shows_live_data(live_dashboard: LiveDashboard, tmp_path: Path) -> None:
     shot = tmp_path / "page.png"
     state = asyncio.run(load(live_dashboard.page_url, tmp_path / "profile", shot))

@@ -73,7 +73,7 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     dds_helpers.ensure_interfaces_built()
     domain = dds_helpers.private_domain_id()
     out = tmp_path_factory.mktemp("monitor")
-    params = {"reliable_input": True, "stale_after_s": 1.0, "diagnostic_period_s": 0.25,
+    params = {"reliable_input": True, "envelope": True, "stale_after_s": 1.0, "diagnostic_period_s": 0.25,
               "summary_file": str(out / "monitor.json")}
     args = pipeline_helpers.node_args("monitor", params)
     proc = dds_helpers.spawn_node_process(args, pipeline_helpers.node_env(domain))
