@@ -35,6 +35,14 @@ class BearingLine:
         return self.n_rollers * self.cage_ratio * rotation_hz
 
 
+def bearing_lines(config: TwinConfig) -> tuple[BearingLine, BearingLine]:
+    """The lines of the configured bearings b1, b2 (A-B1, the cage ratio r / (R + r) of E-M2)."""
+    def line(tag: str, b: Any) -> BearingLine:
+        return BearingLine(tag, b.n_rollers, b.inner_radius / (b.inner_radius + b.outer_radius))
+
+    return line("b1", config.bearings.b1), line("b2", config.bearings.b2)
+
+
 @dataclass(frozen=True)
 class ModeLine:
     """A linearised mode (model.modes): frequency in Hz at the mean load, damping ratio, dominant DOF.
@@ -131,10 +139,7 @@ class RunCondition:
         config_source: str = "",
     ) -> RunCondition:
         """The condition of a run with the resolved `config` (modes: three modal analyses, a few ms)."""
-        bearings = tuple(
-            BearingLine(tag, b.n_rollers, b.inner_radius / (b.inner_radius + b.outer_radius))
-            for tag, b in (("b1", config.bearings.b1), ("b2", config.bearings.b2))
-        )
+        bearings = bearing_lines(config)
         return cls(
             name=config.condition,
             speed_rpm=float(config.drive.speed_rpm),

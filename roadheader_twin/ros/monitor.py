@@ -35,7 +35,7 @@ from roadheader_twin_msgs.msg import AccelerationBlock, ConditionIndicators, Ope
 from std_srvs.srv import Trigger
 
 from roadheader_twin import topics
-from roadheader_twin.analysis.condition import BearingLine
+from roadheader_twin.analysis.condition import BearingLine, bearing_lines
 from roadheader_twin.io.wire.messages import sensor_block_from_msg, state_block_from_msg
 from roadheader_twin.monitor.alarms import LEVEL_NAMES, AlarmLimits
 from roadheader_twin.monitor.baseline import load_baseline
@@ -196,10 +196,7 @@ class MonitorNode(ToolNode):
         self.speed_rpm = config.drive.speed_rpm
         self.speed = SpeedTrack(config.drive.speed_rpm)  # nominal speed over sim time (operating_point/applied)
         self.tachometer = False  # True once a RotorState arrived
-        self.bearings = tuple(
-            BearingLine(tag, b.n_rollers, b.inner_radius / (b.inner_radius + b.outer_radius))
-            for tag, b in (("b1", config.bearings.b1), ("b2", config.bearings.b2))
-        )  # A-B1, as analysis.condition.RunCondition
+        self.bearings = bearing_lines(config)  # A-B1, as analysis.condition.RunCondition
         self.monitor = ConditionMonitor(settings_from(self.values, config.rotor.spline_teeth, self.bearings))
         for name, (default, text) in MONITOR_PARAMS.items():  # checked: from now on statically typed
             pin_type(self, name, self.values[name], static_type(default), text, MONITOR_RANGES.get(name))
